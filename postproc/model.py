@@ -227,6 +227,57 @@ class Block:
         return d
 
 
+_BLOCK_FIELDS = ("kind", "line", "text", "modal", "target", "events", "arc", "cycle", "dwell_s",
+                 "tool_vector", "rotary", "machine_move", "via", "curve", "block_delete")
+
+
+class PlainBlock(Block):
+    """A :class:`Block` whose optional fields (``events`` ... ``block_delete``) are
+    their defaults, held once on the class: only the five slots ``kind``, ``line``,
+    ``text``, ``modal`` and ``target`` are set per instance, which makes the
+    readers' hot path about twice as fast to build (``postproc.parse.gcode``).
+
+    It *is* a Block (``isinstance``), compares and hashes equal to the Block with
+    the same fields, and ``dataclasses.replace``, ``copy`` and pickling give a plain
+    :class:`Block`.  Built by ``object.__new__`` plus the slot setters only; calling
+    ``PlainBlock(...)`` returns a ``Block``.
+    """
+
+    __slots__ = ()
+    events = ()
+    arc = None
+    cycle = None
+    dwell_s = None
+    tool_vector = None
+    rotary = ()
+    machine_move = None
+    via = None
+    curve = None
+    block_delete = False
+
+    def __new__(cls, *args, **kwargs):   # replace() and copy() come here: give a Block
+        return Block(*args, **kwargs)
+
+    def _fields(self) -> tuple:
+        return tuple(getattr(self, f) for f in _BLOCK_FIELDS)
+
+    def __reduce__(self):
+        return (Block, self._fields())
+
+    def __eq__(self, other):
+        if isinstance(other, Block):
+            return self._fields() == tuple(getattr(other, f) for f in _BLOCK_FIELDS)
+        return NotImplemented
+
+    __hash__ = Block.__hash__
+
+    def __repr__(self) -> str:
+        return "Block" + Block.__repr__(self)[len(type(self).__qualname__):]
+
+
+assert Block.__slots__ == _BLOCK_FIELDS, "Block changed: update _BLOCK_FIELDS"
+
+
 def _json_num(v: float) -> float | None:
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else round(float(v), 6)
 

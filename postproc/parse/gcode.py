@@ -25,7 +25,6 @@ been read to its end; ``Program.info`` is then replaced, never mutated.
 from __future__ import annotations
 
 import io
-import itertools
 import re
 from collections import deque
 from itertools import repeat
@@ -33,7 +32,7 @@ from dataclasses import replace
 from typing import Iterator, TextIO
 
 from ..errors import ReposError
-from ..model import Block, Kind, Program, ProgramInfo
+from ..model import Block, Kind, PlainBlock, Program, ProgramInfo
 from .gcode_lexer import FAST, LineReader, fast_shapes_checked
 from .gcode_modal import BLOCK_SETTERS, GcodeInterpreter
 from .settings import ReadSettings
@@ -86,8 +85,7 @@ def read_gcode(stream: TextIO, *, file: str = "<input>",
     info = ProgramInfo(file=file, format="gcode", dialect=dialect,
                        program_number=number, program_name=name)
     program = Program(info=info)
-    lines = itertools.chain(io.StringIO(head, newline=""), stream)
-    program.items = _blocks(program, lines, file, settings, dialect)
+    program.items = _blocks(program, head, stream, file, settings, dialect)
     return program
 
 
@@ -104,35 +102,57 @@ def _hot(md) -> tuple:
 
 
 BATCH = 256   # hot-path blocks built together (bounded: streaming is kept)
+CHUNK_CHARS = 1 << 15   # text read and split per regex call (bounded: streaming is kept)
+#: one source line of a chunk: a ``FAST`` line (groups 1-8: text, end of line, then
+#: FAST's seven groups) or any other line (group 10).  ``findall`` over a chunk gives
+#: every line in order, in one C call.
+LINE = re.compile(rf"({FAST.pattern})(\r?\n)|([^\n]*)\n")
+_LONE_CR = re.compile(r"\r(?!\n)")
 
 
-def _build(kind, modal, batch: list) -> list[Block]:
-    """Blocks ``Block(kind, line, text, modal, target)`` for a batch of hot lines
-    (``batch`` holds ``(line, text, target)`` tuples).
+def _chunks(head: str, stream) -> Iterator[str]:
+    """The text in pieces that end at a ``\n`` (the last one gets one if missing).
+
+    A file without ``\n`` (old Mac ``\r`` endings) is cut at a ``\r`` that is not the
+    piece's last character, so ``\r\n`` is never split."""
+    buf = head
+    while True:
+        more = stream.read(CHUNK_CHARS)
+        if not more:
+            if buf:
+                yield buf if buf.endswith("\n") else buf + "\n"
+            return
+        buf += more
+        cut = buf.rfind("\n") + 1
+        if not cut and len(buf) > 4 * CHUNK_CHARS:
+            cut = buf.rfind("\r", 0, len(buf) - 1) + 1
+        if cut:
+            yield buf[:cut]
+            buf = buf[cut:]
+
+
+def _build(kind, modal, lines: list, texts: list, targets: list) -> list[Block]:
+    """:class:`~postproc.model.PlainBlock` s ``(kind, line, text, modal, target)`` for a
+    batch of hot lines.
 
     The frozen dataclass ``__init__`` sets each of the 15 fields through
-    ``object.__setattr__``; here each slot setter is mapped over the whole batch
-    at C speed, about four times faster.  Equal to the constructor's blocks
-    (tests/test_gcode_reader.py)."""
-    k = len(batch)
+    ``object.__setattr__``; here only the five slots of a PlainBlock are set, each
+    setter mapped over the whole batch at C speed (about seven times faster).
+    Equal to the constructor's blocks (tests/test_gcode_reader.py)."""
+    k = len(lines)
     if not k:
         return []
-    lines, texts, targets = zip(*batch)
-    blocks = list(map(_new, repeat(Block, k)))
-    (s_kind, s_line, s_text, s_modal, s_target, s_events, s_arc, s_cycle, s_dwell, s_tv,
-     s_rot, s_mm, s_via, s_curve, s_bd) = BLOCK_SETTERS
-    for setter, values in ((s_kind, repeat(kind, k)), (s_line, lines), (s_text, texts),
-                           (s_modal, repeat(modal, k)), (s_target, targets),
-                           (s_events, repeat((), k)), (s_arc, repeat(None, k)),
-                           (s_cycle, repeat(None, k)), (s_dwell, repeat(None, k)),
-                           (s_tv, repeat(None, k)), (s_rot, repeat((), k)),
-                           (s_mm, repeat(None, k)), (s_via, repeat(None, k)),
-                           (s_curve, repeat(None, k)), (s_bd, repeat(False, k))):
-        _drain(map(setter, blocks, values), 0)
+    blocks = list(map(_new, repeat(PlainBlock, k)))
+    s_kind, s_line, s_text, s_modal, s_target = BLOCK_SETTERS[:5]
+    _drain(map(s_kind, blocks, repeat(kind, k)), 0)
+    _drain(map(s_line, blocks, lines), 0)
+    _drain(map(s_text, blocks, texts), 0)
+    _drain(map(s_modal, blocks, repeat(modal, k)), 0)
+    _drain(map(s_target, blocks, targets), 0)
     return blocks
 
 
-def _blocks(program: Program, lines, file: str, settings: ReadSettings,
+def _blocks(program: Program, head: str, stream, file: str, settings: ReadSettings,
             dialect: str) -> Iterator[Block]:
     """One Block per line.  Three paths, all giving the same blocks (tests prove it):
     the inlined hot path (a ``FAST`` line continuing the current G0/G1 in absolute
@@ -140,77 +160,107 @@ def _blocks(program: Program, lines, file: str, settings: ReadSettings,
     (other ``FAST`` lines) and the general path (segments from the lexer / grammar,
     then ``GcodeInterpreter.block``).  Every shape of ``FAST`` is checked by the
     grammar once per process (``fast_shapes_checked``); other lines' shapes are
-    checked by ``LineReader``."""
+    checked by ``LineReader``.
+
+    The text is read in chunks of ``CHUNK_CHARS``; a chunk without NUL bytes, lone
+    ``\r`` line ends or over-long lines is split into lines and ``FAST`` groups by one
+    ``LINE.findall``; any other chunk is read line by line (exactly as before the
+    chunking: ``io.StringIO(chunk, newline="")`` splits lines as the file would)."""
     interp = GcodeInterpreter(file, settings, dialect)
     reader = LineReader(settings, interp.params, file)
     segments = reader.segments
     block = interp.block
     fast = interp.fast
     # every shape of FAST is checked by the grammar once per process
-    fast_match = None if settings.strict_lark or not fast_shapes_checked() else FAST.fullmatch
+    fast_ok = not settings.strict_lark and fast_shapes_checked()
+    fast_match = FAST.fullmatch if fast_ok else None
+    findall = LINE.findall
     max_len = settings.max_line_length
+    too_long = re.compile(r"(?m)^[^\n]{%d}" % (max_len + 1)).search
+    lone_cr = _LONE_CR.search
     lim = settings.max_abs_mm
     md = interp.modal
     hot_kind, hot_g = _hot(md)
     pos = interp.pos          # the hot path keeps the position locally
-    batch: list[tuple] = []   # hot lines not yet built: (line, text, target)
+    b_lines: list = []        # hot lines not yet built
+    b_texts: list = []
+    b_targets: list = []
     n = 0
     try:
-        for raw in lines:
-            n += 1
-            text = raw.rstrip("\r\n")
-            if len(text) > max_len:
-                yield from _build(hot_kind, md, batch)
-                raise ReposError(106, f"line is longer than {max_len} characters", file=file,
-                                 line=n, col=max_len + 1, source_line=text[:200],
-                                 hint="raise ReadSettings.max_line_length if this is intended")
-            if fast_match is not None:
-                m = fast_match(text)
-                if m is not None:
-                    nw, g, f1, x, y, z, f2 = m.groups()
-                    if (hot_kind is not None and f1 is None and f2 is None
-                            and (g is None or g == hot_g)
-                            and (x is not None or y is not None or z is not None)):
-                        tx = pos[0] if x is None else float(x)
-                        ty = pos[1] if y is None else float(y)
-                        tz = pos[2] if z is None else float(z)
-                        if -lim <= tx <= lim and -lim <= ty <= lim and -lim <= tz <= lim \
-                                or ((x is None or -lim <= tx <= lim)
-                                    and (y is None or -lim <= ty <= lim)
-                                    and (z is None or -lim <= tz <= lim)):
-                            pos = (tx, ty, tz)
-                            batch.append((n, text, pos))
-                            if len(batch) >= BATCH:
-                                yield from _build(hot_kind, md, batch)
-                                batch = []
-                            continue
-                    if batch:
-                        yield from _build(hot_kind, md, batch)
-                        batch = []
-                    interp.pos = pos
-                    b = fast((nw, g, f1, x, y, z, f2), n, text)
+        for chunk in _chunks(head, stream):
+            if (fast_ok and "\x00" not in chunk
+                    and (len(chunk) <= max_len or too_long(chunk) is None)
+                    and ("\r" not in chunk or lone_cr(chunk) is None)):
+                for text, nw, g, f1, x, y, z, f2, eol, other in findall(chunk):
+                    n += 1
+                    if eol:
+                        if (hot_kind is not None and not f1 and not f2
+                                and (not g or g == hot_g) and (x or y or z)):
+                            tx = float(x) if x else pos[0]
+                            ty = float(y) if y else pos[1]
+                            tz = float(z) if z else pos[2]
+                            if -lim <= tx <= lim and -lim <= ty <= lim and -lim <= tz <= lim \
+                                    or ((not x or -lim <= tx <= lim)
+                                        and (not y or -lim <= ty <= lim)
+                                        and (not z or -lim <= tz <= lim)):
+                                pos = (tx, ty, tz)
+                                b_lines.append(n)
+                                b_texts.append(text)
+                                b_targets.append(pos)
+                                if len(b_lines) >= BATCH:
+                                    yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
+                                    b_lines, b_texts, b_targets = [], [], []
+                                continue
+                        if b_lines:
+                            yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
+                            b_lines, b_texts, b_targets = [], [], []
+                        interp.pos = pos
+                        b = fast((nw or None, g or None, f1 or None, x or None, y or None,
+                                  z or None, f2 or None), n, text)
+                        if b is None:
+                            b = block(segments(text, n), n, text)
+                    else:
+                        if b_lines:
+                            yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
+                            b_lines, b_texts, b_targets = [], [], []
+                        text = other[:-1] if other.endswith("\r") else other
+                        interp.pos = pos
+                        b = block(segments(text, n), n, text)
                     pos = interp.pos
-                    if b is not None:
-                        md = interp.modal
-                        hot_kind, hot_g = _hot(md)
-                        yield b
-                        continue
-            if batch:
-                yield from _build(hot_kind, md, batch)
-                batch = []
-            if "\x00" in text:
-                raise ReposError(100, "NUL byte in the program: this is not a text file",
-                                 file=file, line=n, col=text.index("\x00") + 1, source_line=text)
-            interp.pos = pos
-            b = block(segments(text, n), n, text)
-            pos = interp.pos
-            md = interp.modal
-            hot_kind, hot_g = _hot(md)
-            yield b
-        if batch:
-            yield from _build(hot_kind, md, batch)
+                    md = interp.modal
+                    hot_kind, hot_g = _hot(md)
+                    yield b
+                continue
+            if b_lines:
+                yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
+                b_lines, b_texts, b_targets = [], [], []
+            for raw in io.StringIO(chunk, newline=""):
+                n += 1
+                text = raw.rstrip("\r\n")
+                if len(text) > max_len:
+                    raise ReposError(106, f"line is longer than {max_len} characters", file=file,
+                                     line=n, col=max_len + 1, source_line=text[:200],
+                                     hint="raise ReadSettings.max_line_length if this is intended")
+                interp.pos = pos
+                b = None
+                if fast_match is not None:
+                    m = fast_match(text)
+                    if m is not None:
+                        b = fast(m.groups(), n, text)
+                if b is None:
+                    if "\x00" in text:
+                        raise ReposError(100, "NUL byte in the program: this is not a text file",
+                                         file=file, line=n, col=text.index("\x00") + 1,
+                                         source_line=text)
+                    b = block(segments(text, n), n, text)
+                pos = interp.pos
+                md = interp.modal
+                hot_kind, hot_g = _hot(md)
+                yield b
+        if b_lines:
+            yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
     except UnicodeDecodeError as exc:
-        yield from _build(hot_kind, md, batch)
+        yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
         raise ReposError(113, f"input is not valid text ({exc.reason})", file=file, line=n + 1,
                          hint="use --encoding auto to read other bytes as Latin-1") from None
     if interp.end_code is not None:

@@ -17,7 +17,7 @@ import math
 from dataclasses import replace
 
 from ..errors import ReposError
-from ..model import MM_PER_INCH, PLANE_AXES, Arc, Block, Cycle, Event, Kind, Modal, Plane
+from ..model import MM_PER_INCH, PLANE_AXES, Arc, Block, Cycle, Event, Kind, Modal, Plane, PlainBlock
 from . import gcode_arcs as arcs
 from .expr import ExprError, Params
 from .gcode_codes import (CYCLES, M_CONTROL, M_COOLANT, M_END, M_SPINDLE, M_STOP, MODAL,
@@ -43,24 +43,15 @@ BLOCK_SETTERS = tuple(Block.__dict__[f].__set__ for f in _FIELDS)
 
 def _make_block(kind, line, text, modal, target, _new=object.__new__, _s=BLOCK_SETTERS) -> Block:
     """``Block(kind, line, text, modal, target)`` without the dataclass ``__init__``
-    (which sets every field through ``object.__setattr__``); the slot setters are
-    about three times faster.  Equal to the constructor's result (tests check)."""
-    b = _new(Block)
+    (which sets every field through ``object.__setattr__``): a
+    :class:`~postproc.model.PlainBlock` with its five slots set by the slot setters,
+    about seven times faster.  Equal to the constructor's result (tests check)."""
+    b = _new(PlainBlock)
     _s[0](b, kind)
     _s[1](b, line)
     _s[2](b, text)
     _s[3](b, modal)
     _s[4](b, target)
-    _s[5](b, ())
-    _s[6](b, None)
-    _s[7](b, None)
-    _s[8](b, None)
-    _s[9](b, None)
-    _s[10](b, ())
-    _s[11](b, None)
-    _s[12](b, None)
-    _s[13](b, None)
-    _s[14](b, False)
     return b
 
 
