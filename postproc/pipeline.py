@@ -11,7 +11,8 @@ Verification runs *while writing* (:class:`_Lockstep`): each chunk of output
 lines is written to the temporary file and read back by the G-code reader (in
 a child process when ``parallel_verify``: :class:`_RemoteOutput`), and compared
 in lockstep (:func:`postproc.verify.verify_records`) with the input blocks of
-the post's single read, teed before any stage.  Memory is bounded by the
+the post's single read, teed after grouping (a run's records are its arrays,
+not one per block; grouping is lossless for the verifier: tests/test_pipeline_tee.py).  Memory is bounded by the
 longest run plus a few chunks, whatever the file length (docs/performance.md).
 
 Verification tolerances follow from the output resolution ``h`` (half an X/Y/Z
@@ -23,7 +24,6 @@ for ``--points original`` (rounded arc centres shift sampled arcs by a few
 from __future__ import annotations
 
 import io
-import itertools
 import os
 from collections import deque
 import shutil
@@ -107,6 +107,29 @@ class _Count:
             elif it.kind is not Kind.OTHER:
                 self.points += 1
             yield it
+
+
+def fork(items: Iterable[Item]) -> tuple[Iterator[Item], Iterator[Item]]:
+    """Two iterators over one stream, each item dropped as soon as both have taken it.
+
+    ``itertools.tee`` keeps items in cells of 57, which for a stream of whole runs
+    can be the whole program (measured: RSS grew with the file length)."""
+    src = iter(items)
+    queues: tuple[deque, deque] = (deque(), deque())
+
+    def side(mine: deque, other: deque) -> Iterator[Item]:
+        while True:
+            if mine:
+                yield mine.popleft()
+                continue
+            for it in src:
+                other.append(it)
+                yield it
+                break
+            else:
+                return
+
+    return side(queues[0], queues[1]), side(queues[1], queues[0])
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -231,7 +254,7 @@ def read_posted_lines(lines: Iterator[str], file: str, dialect,
 class _Lockstep:
     """Verification while writing, in one pass over the input (module docstring).
 
-    The input side is an ``itertools.tee`` copy of the reader's block stream (the
+    The input side is a :func:`fork` copy of the grouped item stream (the
     post reads the file once).  ``pump()`` advances the post by one chunk of output
     lines: the chunk is written to the temporary file and queued for the output
     reader (or sent to :class:`_RemoteOutput`), which pumps when its queue is
@@ -242,7 +265,7 @@ class _Lockstep:
     def __init__(self, out: AtomicOutput) -> None:
         self.chunks: Iterator[list[str]] = iter(())
         self.out = out
-        self.input: Iterator[Item] = iter(())   # the input blocks (an itertools.tee copy)
+        self.input: Iterator[Item] = iter(())   # the input items (a fork() copy)
         self.lines: deque = deque()
         self.done = False
         self.remote: _RemoteOutput | None = None   # output read in a child process
@@ -580,12 +603,11 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
     try:
         with AtomicOutput(target, newline=dialect.newline) as out:
             ls = _Lockstep(out) if settings.verify else None
-            blocks = program.items
-            if ls is not None:          # the verifier's copy of the input blocks
-                blocks, ls.input = itertools.tee(blocks)
             counts_in = [0, 0]          # blocks, motion blocks (counted by group_runs)
             cout = _Count()
-            items: Iterable[Item] = group_runs(blocks, counts=counts_in)
+            items: Iterable[Item] = group_runs(program.items, counts=counts_in)
+            if ls is not None:          # the verifier's copy of the input, as grouped runs
+                items, ls.input = fork(items)
             if settings.regen.points != "original":
                 if settings.jobs > 1:
                     items = parallel_regen(items, settings.regen, profile, settings.jobs)

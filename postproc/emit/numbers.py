@@ -107,15 +107,11 @@ def format_scaled_array(q: np.ndarray, fmt: NumberFormat, prefix: str = "") -> l
             return [f"{pos}{i}.{f}" if f else f"{pos}{i}{tail}" for i, f in zip(ip, fr)]
         return [(f"{pos}{i}.{f}" if i else f"{pos}.{f}") if f else f"{pos}{i}{tail}"
                 for i, f in zip(ip, fr)]
-    out = []
-    app = out.append
-    for n, i, f in zip((q < 0).tolist(), ip, fr):
-        s = neg if n else pos
-        if f:
-            app(f"{s}{i}.{f}" if (i or lz) else f"{s}.{f}")
-        else:
-            app(f"{s}{i}{tail}")
-    return out
+    sg = [neg if n else pos for n in (q < 0).tolist()]
+    if lz:
+        return [f"{s}{i}.{f}" if f else f"{s}{i}{tail}" for s, i, f in zip(sg, ip, fr)]
+    return [(f"{s}{i}.{f}" if i else f"{s}.{f}") if f else f"{s}{i}{tail}"
+            for s, i, f in zip(sg, ip, fr)]
 
 
 def format_int(value: float) -> str:
