@@ -18,11 +18,17 @@ run is emitted as soon as a block that cannot extend it arrives.
 from __future__ import annotations
 
 import math
+from itertools import chain
+from operator import attrgetter
 from typing import Iterable, Iterator
 
 import numpy as np
 
-from .model import Block, Item, Kind, Modal, Run
+from .model import Block, Item, Kind, Modal, PlainBlock, Run
+
+_target = attrgetter("target")
+_line = attrgetter("line")
+_NO_RUN = object()      # "no run open": never a block's modal
 
 
 def is_run_move(block: Block) -> bool:
@@ -68,6 +74,10 @@ def group_runs(items: Iterable[Item], *, min_moves: int = 1,
     :func:`is_run_move` is checked once per modal object (readers intern
     them), and "fully known" is ``s == s`` for ``s`` the sum of the three
     coordinates (``nan`` propagates; readers bound magnitudes, so no ``inf``).
+    A :class:`~postproc.model.PlainBlock` feed move (no events, machine move,
+    block delete, rotary words or tool vector, by construction) continuing the
+    open run with the same modal object takes a short branch; a run's arrays are
+    built with ``np.fromiter`` (about four times faster than ``np.array`` of tuples).
     """
     pos: tuple[float, float, float] | None = None
     pending: list[Block] = []
@@ -77,23 +87,37 @@ def group_runs(items: Iterable[Item], *, min_moves: int = 1,
     bad_modal: Modal | None = None       # last modal that failed it
     run_modal: Modal | None = None
     run_tv = None
+    plain_modal: object = _NO_RUN        # run_modal while a run without tool vector is open
+    PLAIN = PlainBlock
     n_blocks = n_motion = 0
 
     def flush() -> Iterator[Item]:
-        nonlocal pending
+        nonlocal pending, plain_modal
+        plain_modal = _NO_RUN
         if not pending:
             return
-        if len(pending) < min_moves:
+        k = len(pending)
+        if k < min_moves:
             yield from pending
         else:
-            pts = np.array([b.target for b in pending], dtype=float)
-            lines = np.fromiter((b.line for b in pending), dtype=np.int64, count=len(pending))
+            pts = np.fromiter(chain.from_iterable(map(_target, pending)), dtype=float,
+                              count=3 * k).reshape(k, 3)
+            lines = np.fromiter(map(_line, pending), dtype=np.int64, count=k)
             yield Run(start=np.array(run_start, dtype=float), points=pts, lines=lines,
                       modal=pending[0].modal, blocks=tuple(pending))
         pending = []
 
     try:
         for it in items:
+            if type(it) is PLAIN and it.modal is plain_modal and it.kind is FEED:
+                t = it.target
+                sm = t[0] + t[1] + t[2]
+                if sm == sm:
+                    n_blocks += 1
+                    n_motion += 1
+                    pending.append(it)
+                    pos = t
+                    continue
             if isinstance(it, Run):
                 yield from flush()
                 yield it
@@ -125,6 +149,7 @@ def group_runs(items: Iterable[Item], *, min_moves: int = 1,
                         if _known(pos):
                             run_start = pos
                             run_modal, run_tv = m, b.tool_vector
+                            plain_modal = m if run_tv is None else _NO_RUN
                             pending.append(b)
                         else:
                             yield b
