@@ -175,18 +175,18 @@ def _read(path: Path, settings: ReadSettings) -> Program:
 
 
 class _LineStream(io.TextIOBase):
-    """A text stream over an iterator of lines (each ending in a newline): what
-    ``read_gcode`` needs (it reads a head, then iterates)."""
+    """A text stream over an iterator of text pieces, each ending in a newline (one
+    line or many): what ``read_gcode`` needs (``read(n)`` and ``readline()``)."""
 
-    def __init__(self, lines: Iterator[str]) -> None:
-        self._lines = lines
+    def __init__(self, pieces: Iterator[str]) -> None:
+        self._pieces = pieces
         self._buf = ""
 
     def read(self, n=-1):
         parts = [self._buf]
         have = len(self._buf)
         while n < 0 or have < n:
-            nxt = next(self._lines, None)
+            nxt = next(self._pieces, None)
             if nxt is None:
                 break
             parts.append(nxt)
@@ -196,20 +196,22 @@ class _LineStream(io.TextIOBase):
         return out
 
     def readline(self, *a):
-        if self._buf:
-            i = self._buf.find("\n")
-            if i >= 0:
-                out, self._buf = self._buf[:i + 1], self._buf[i + 1:]
+        while "\n" not in self._buf:
+            nxt = next(self._pieces, None)
+            if nxt is None:
+                out, self._buf = self._buf, ""
                 return out
-        out = self._buf + next(self._lines, "")
-        self._buf = ""
+            self._buf += nxt
+        i = self._buf.index("\n")
+        out, self._buf = self._buf[:i + 1], self._buf[i + 1:]
         return out
 
     def __iter__(self):
-        if self._buf:
-            head, self._buf = self._buf, ""
-            yield from io.StringIO(head, newline="")
-        yield from self._lines
+        while True:
+            line = self.readline()
+            if not line:
+                return
+            yield line
 
 
 def _capture_filter(dialect, capture_codes):
@@ -241,7 +243,8 @@ def read_posted(path: Path, dialect, capture_codes: set[str] = frozenset()) -> P
 
 def read_posted_lines(lines: Iterator[str], file: str, dialect,
                       capture_codes: set[str] = frozenset()) -> Program:
-    """Read posted output given as lines with their newline (verification while writing)."""
+    """Read posted output given as text pieces ending in a newline (verification while
+    writing); with ``capture_codes`` each piece must be one line."""
     from .parse.gcode import read_gcode
 
     rs = ReadSettings(format="gcode", input_dialect=dialect.read_dialect)
@@ -287,11 +290,15 @@ class _Lockstep:
             self.lines.append(text)
         return True
 
-    def output_text(self) -> Iterator[str]:
+    def output_text(self, by_line: bool = True) -> Iterator[str]:
+        """The written text as it is pumped: line by line, or in whole chunks."""
         q = self.lines
         while True:
             while q:
-                yield from io.StringIO(q.popleft(), newline="")
+                if by_line:
+                    yield from io.StringIO(q.popleft(), newline="")
+                else:
+                    yield q.popleft()
             if not self.pump() and not q:
                 return
 
@@ -337,6 +344,7 @@ def _output_reader(conn, file: str, read_dialect: str, end_of_block: str, captur
     a located error is sent as ``("error", fields)``."""
     from types import SimpleNamespace
 
+    from .runs import group_runs
     from .verify_extract import FEED, records
 
     def lines() -> Iterator[str]:
@@ -347,13 +355,19 @@ def _output_reader(conn, file: str, read_dialect: str, end_of_block: str, captur
                 return
             k += 1
             conn.send(("ack", k))
-            yield from io.StringIO(data.decode("ascii"), newline="")
+            text = data.decode("ascii")
+            if capture:              # the capture filter works line by line
+                yield from io.StringIO(text, newline="")
+            else:
+                yield text
 
     try:
         d = SimpleNamespace(read_dialect=read_dialect, end_of_block=end_of_block)
         prog = read_posted_lines(lines(), file, d, capture)
         batch: list = []
-        for r in records(prog.items, input_dialect=prog.info.dialect, **kw):
+        # grouped, the output's runs give their records as arrays (lossless for the
+        # verifier: tests/test_pipeline_tee.py)
+        for r in records(group_runs(prog.items), input_dialect=prog.info.dialect, **kw):
             batch.append(r)
             if r[0] == FEED or len(batch) >= 256:
                 conn.send(("recs", batch))
@@ -492,7 +506,7 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
         finally:
             remote.close()
     else:
-        b = read_posted_lines(ls.output_text(), name, dialect, capture)
+        b = read_posted_lines(ls.output_text(by_line=bool(capture)), name, dialect, capture)
         report = verify_programs(a, b, vs0)
     while ls.pump():
         pass
