@@ -108,15 +108,15 @@ def test_fork_gives_both_sides_every_item_and_drops_what_both_have():
     assert len(list(b)) == 100 and len(list(a)) == 50
 
 
-@pytest.mark.parametrize("pieces", [["G1 X1\nG1 X2\n", "G1 X3\n"], ["G1 X1\n", "G1 X2\nG1 X3\n"],
-                                    ["G1 X1\nG1 X2\nG1 X3\n"], ["G1 X1\n", "G1 X2\n", "G1 X3"]])
+@pytest.mark.parametrize("pieces", [["G1 X1 F9\nG1 X2\n", "G1 X3\n"], ["G1 X1 F9\n", "G1 X2\nG1 X3\n"],
+                                    ["G1 X1 F9\nG1 X2\nG1 X3\n"], ["G1 X1 F9\n", "G1 X2\n", "G1 X3"]])
 def test_line_stream_over_multi_line_pieces(pieces):
     """The child verifier hands the reader whole written chunks (many lines each)."""
     from postproc.pipeline import _LineStream, read_posted_lines
     from postproc.dialects import get_dialect
 
     s = _LineStream(iter(pieces))
-    assert s.readline() == "G1 X1\n" and s.read(3) == "G1 " and s.readline() == "X2\n"
+    assert s.readline() == "G1 X1 F9\n" and s.read(3) == "G1 " and s.readline() == "X2\n"
     assert list(_LineStream(iter(pieces))) == "".join(pieces).splitlines(keepends=True)
     prog = read_posted_lines(iter(pieces), "out.nc", get_dialect("fanuc"))
     assert [b.target[0] for b in prog.items] == [1.0, 2.0, 3.0]
