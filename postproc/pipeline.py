@@ -477,6 +477,7 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
     differ (a units switch later in the program, no end code in the input) the
     written file and the input are verified again from disk with the final ones.
     """
+    from .runs import group_runs
     from .verify import verify_programs
 
     ls.chunks = chunks
@@ -507,6 +508,7 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
             remote.close()
     else:
         b = read_posted_lines(ls.output_text(by_line=bool(capture)), name, dialect, capture)
+        b.items = group_runs(b.items)    # runs give their records as arrays (lossless)
         report = verify_programs(a, b, vs0)
     while ls.pump():
         pass
