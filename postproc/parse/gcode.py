@@ -102,7 +102,7 @@ def _hot(md) -> tuple:
 
 
 BATCH = 256   # hot-path blocks built together (bounded: streaming is kept)
-CHUNK_CHARS = 1 << 15   # text read and split per regex call (bounded: streaming is kept)
+CHUNK_CHARS = 1 << 14   # text read and split per regex call (bounded: streaming is kept)
 #: one source line of a chunk: a ``FAST`` line (groups 1-8: text, end of line, then
 #: FAST's seven groups) or any other line (group 10).  ``findall`` over a chunk gives
 #: every line in order, in one C call.
@@ -111,24 +111,29 @@ _LONE_CR = re.compile(r"\r(?!\n)")
 
 
 def _chunks(head: str, stream) -> Iterator[str]:
-    """The text in pieces that end at a ``\n`` (the last one gets one if missing).
+    """The text in pieces of about ``CHUNK_CHARS`` that end at a ``\n`` (the last one
+    gets one if missing); a longer line is a piece of its own.
 
     A file without ``\n`` (old Mac ``\r`` endings) is cut at a ``\r`` that is not the
     piece's last character, so ``\r\n`` is never split."""
     buf = head
-    while True:
-        more = stream.read(CHUNK_CHARS)
-        if not more:
-            if buf:
-                yield buf if buf.endswith("\n") else buf + "\n"
-            return
+    size = CHUNK_CHARS
+    eof = False
+    while not eof:
+        more = stream.read(size)
+        eof = not more
         buf += more
-        cut = buf.rfind("\n") + 1
-        if not cut and len(buf) > 4 * CHUNK_CHARS:
-            cut = buf.rfind("\r", 0, len(buf) - 1) + 1
-        if cut:
-            yield buf[:cut]
-            buf = buf[cut:]
+        while len(buf) > size or (eof and buf):
+            cut = buf.rfind("\n", 0, size) + 1 or buf.find("\n", size) + 1
+            if not cut:
+                if eof:
+                    cut = len(buf)
+                elif len(buf) > 4 * size:
+                    cut = buf.rfind("\r", 0, len(buf) - 1) + 1
+                if not cut:
+                    break               # read more
+            piece, buf = buf[:cut], buf[cut:]
+            yield piece if piece.endswith("\n") else piece + "\n"
 
 
 def _build(kind, modal, lines: list, texts: list, targets: list) -> list[Block]:
