@@ -131,3 +131,25 @@ def test_crlf_is_never_split_between_chunks(text, monkeypatch):
     got = _model(text, strict=False, chunk=1, monkeypatch=monkeypatch)
     assert got == _model(text, strict=True)
     assert len(got) == len(io.StringIO(text, newline="").readlines())
+
+
+def test_text_without_line_end_is_refused_with_bounded_memory(monkeypatch):
+    """A crafted 'line' of megabytes is cut at max_line_length + 2 and refused (RP106),
+    never read whole."""
+    monkeypatch.setattr(gcode, "CHUNK_CHARS", 1024)
+    monkeypatch.setattr(gcode, "HEAD_CHARS", 1024)
+    reads = []
+
+    class Endless(io.StringIO):
+        def read(self, n=-1):
+            reads.append(n)
+            assert len(reads) < 100, "read far beyond the line limit"
+            return "X" * n
+
+        def readline(self, *a):
+            return "X" * 1024
+
+    s = ReadSettings(max_line_length=5000, input_dialect="rs274")
+    with pytest.raises(ReposError) as e:
+        list(read_gcode(Endless(), file="f.nc", settings=s).items)
+    assert (e.value.code, e.value.line, e.value.col) == (106, 1, 5001)

@@ -110,12 +110,14 @@ LINE = re.compile(rf"({FAST.pattern})(\r?\n)|([^\n]*)\n")
 _LONE_CR = re.compile(r"\r(?!\n)")
 
 
-def _chunks(head: str, stream) -> Iterator[str]:
+def _chunks(head: str, stream, max_line: int) -> Iterator[str]:
     """The text in pieces of about ``CHUNK_CHARS`` that end at a ``\n`` (the last one
     gets one if missing); a longer line is a piece of its own.
 
     A file without ``\n`` (old Mac ``\r`` endings) is cut at a ``\r`` that is not the
-    piece's last character, so ``\r\n`` is never split."""
+    piece's last character, so ``\r\n`` is never split.  Memory is bounded: text
+    with no line end for more than ``max_line`` characters is cut there (the reader
+    then refuses that line as too long, RP106)."""
     buf = head
     size = CHUNK_CHARS
     eof = False
@@ -130,6 +132,8 @@ def _chunks(head: str, stream) -> Iterator[str]:
                     cut = len(buf)
                 elif len(buf) > 4 * size:
                     cut = buf.rfind("\r", 0, len(buf) - 1) + 1
+                if not cut and len(buf) > max_line:
+                    cut = len(buf)
                 if not cut:
                     break               # read more
             piece, buf = buf[:cut], buf[cut:]
@@ -192,7 +196,7 @@ def _blocks(program: Program, head: str, stream, file: str, settings: ReadSettin
     b_targets: list = []
     n = 0
     try:
-        for chunk in _chunks(head, stream):
+        for chunk in _chunks(head, stream, max_len + 2):
             if (fast_ok and "\x00" not in chunk
                     and (len(chunk) <= max_len or too_long(chunk) is None)
                     and ("\r" not in chunk or lone_cr(chunk) is None)):
