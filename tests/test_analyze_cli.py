@@ -63,7 +63,8 @@ def test_analyze_json_schema_matches_model(prog, capsys):
     # G0 Z5 (start, zero length after fill), Z0, X20, Y20, arc, Y0, G0 Z5
     assert m["segments"]["count"] == 6 and m["segments"]["rapid"] == 1
     assert m["path_length_mm"] == pytest.approx(5 + 20 + 20 + 10 * math.pi + 20 + 5, abs=1e-6)
-    assert m["feed_time_s"] + m["rapid_time_s"] == pytest.approx(m["total_time_s"], abs=1e-6)
+    # three values each rounded to 6 decimals (error <= 5e-7 each)
+    assert m["feed_time_s"] + m["rapid_time_s"] == pytest.approx(m["total_time_s"], abs=1.6e-6)
     assert set(m["axes"]) == {"x", "y", "z"} and "tracking_error" not in m
     assert sum(m["corners"]["angle_histogram"]) == m["corners"]["count"]
 

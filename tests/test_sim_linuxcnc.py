@@ -78,3 +78,19 @@ def test_calibrated_against_real_planner(results):
         for b in rows:
             if a[1] < b[1]:
                 assert a[2] < b[2], (a, b)
+
+
+def test_no_blend_at_a_stop_between_two_lines():
+    # tp.c blends only into a move that ends in a blend: at a stop (here a coolant word)
+    # the corner takes no line length, so both lines keep full acceleration
+    from postproc.parse import read_text
+    from postproc.sim import simulate
+
+    text = "G21 G90 G64 P0.005\nG0 X0 Y0 Z0\nG1 X20 F6000\nM8\nG1 X40 Y5\nM30\n"
+    sim = simulate(read_text(text, file="stop.ngc").items, LC)
+    feed = np.flatnonzero(sim.path.kind != 2)
+    j = feed[1]                                  # junction before the second line
+    assert sim.path.stop_before[j]
+    assert sim.plan.blend_mm[j] == 0.0 and sim.plan.v_junction[j] == 0.0
+    # the second line accelerates at full rate from the stop (no blend share taken off)
+    assert sim.plan.accel[j] == pytest.approx(2000 / max(abs(sim.path.t_in[j][:2])) * 0.5, rel=1e-9)

@@ -18,6 +18,9 @@ Objectives (``RegenSettings.objective``):
 * ``corner-speed`` -- the machine profile directly: maximise the distance
   covered per unit time, J = l / (l / min(F, v_c(l_prev, l, alpha)) + p),
   v_c the profile's corner speed, p the per-point time penalty.
+
+:func:`tail_variants` splits a chain's last segment (a short block into a stop, for
+planners that run that block at half acceleration).
 """
 
 from __future__ import annotations
@@ -83,3 +86,36 @@ def corner_speed_chain(c: Candidates, feed_mm_min: float, profile, corner,
         j = ln / (ln / np.maximum(v, 1e-9) + penalty_s)
         return offs[int(np.argmax(j))]
     return _greedy(c, choose)
+
+
+#: tail_variants: where the last segment is split (share of its length left for the new last block)
+TAIL_SPLITS = (0.5, 0.25, 0.75)
+
+
+def tail_variants(cands, idx: list[int], min_len_mm: float) -> list[list[int]]:
+    """``idx`` with its last segment split once at a candidate sample, the new last block
+    about each :data:`TAIL_SPLITS` share of the old one long (both parts feasible edges,
+    none shorter than ``min_len_mm``).  A block into a parabolic stop decelerates at half
+    rate on LinuxCNC; a short one leaves the deceleration to full-rate blocks before it
+    (a tail within G64 P of the chord is merged back by canon's naive CAM, the model
+    knows it and judges)."""
+    p, m, D = cands.sm.p, cands.m, cands.D
+    if len(idx) < 2 or idx[-1] != m - 1:
+        return []
+    a, end = idx[-2], m - 1
+    length = float(np.linalg.norm(p[end] - p[a]))
+    if end - a < 2 or length < 2 * min_len_mm:
+        return []
+    d_end = np.linalg.norm(p[a + 1:end] - p[end], axis=1)
+    out: list[list[int]] = []
+    for share in TAIL_SPLITS:
+        j = a + 1 + int(np.argmin(np.abs(d_end - share * length)))
+        d1, d2 = j - a, end - j
+        if d1 > D or d2 > D or not (cands.feas[a, d1 - 1] and cands.feas[j, d2 - 1]):
+            continue
+        if min(d_end[j - a - 1], float(np.linalg.norm(p[j] - p[a]))) < min_len_mm:
+            continue
+        v = idx[:-1] + [j, end]
+        if v not in out:
+            out.append(v)
+    return out

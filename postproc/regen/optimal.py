@@ -146,3 +146,140 @@ def zoned_optimal_chain(c: Candidates, feed_mm_min: float, profile, corner, pena
         nxt = zones[zi + 1][0] if zi + 1 < len(zones) else len(base) - 1
         out.extend(base[zb + 1:nxt + 1])
     return out
+
+
+# ---- local search against the full motion model --------------------------------------
+
+#: refine_chain: at most this many model evaluations per piece ...
+REFINE_MAX_EVALS = 3000
+#: ... and one per this much predicted slack (s) of the piece above its straight bound
+REFINE_SLACK_PER_EVAL_S = 2.4e-5
+#: ... and it stops after a round that gained less than this (s)
+REFINE_MIN_GAIN_S = 2e-4
+#: bevel moves: the new point this share of the way from a vertex to the next one
+REFINE_BEVELS = (0.1, 0.2, 0.35)
+#: shift moves: samples a vertex moves by
+REFINE_SHIFTS = (-2, -1, 1, 2)
+
+
+def refine_budget(t_s: float, bound_s: float) -> int:
+    """Model evaluations :func:`refine_chain` may spend on a piece predicted ``t_s`` whose
+    straight-line bound is ``bound_s``: proportional to what can still be gained."""
+    return int(min(REFINE_MAX_EVALS, max(0.0, t_s - bound_s) / REFINE_SLACK_PER_EVAL_S))
+
+
+def _moves(ch: list[int], k: int, feas, max_points: int) -> list[tuple[int, int, list[int]]]:
+    """Local moves at vertex k of ``ch`` as (lo, hi, nodes): ch[lo:hi] becomes nodes."""
+    a, b, e = ch[k - 1], ch[k], ch[k + 1]
+    out = []
+    if len(ch) < max_points:
+        for share in REFINE_BEVELS:
+            q = b + max(1, int(round(share * (e - b))))
+            if b < q < e and feas(b, q) and feas(q, e):
+                out.append((k + 1, k + 1, [q]))
+    for dj in REFINE_SHIFTS:
+        j = b + dj
+        if a < j < e and feas(a, j) and feas(j, e):
+            out.append((k, k + 1, [j]))
+    if k + 2 < len(ch):                             # b and c together (a pair or bevel)
+        g0 = ch[k + 2]
+        for dj in REFINE_SHIFTS:
+            j, g = b + dj, e + dj
+            if a < j and g < g0 and feas(a, j) and feas(j, g) and feas(g, g0):
+                out.append((k, k + 2, [j, g]))
+    if feas(a, e):
+        out.append((k, k + 1, []))
+    return out
+
+
+def _apply(ch: list[int], moves) -> list[int]:
+    out = list(ch)
+    for lo, hi, nodes in sorted(moves, key=lambda mv: -mv[0]):
+        out[lo:hi] = nodes
+    return out
+
+
+def refine_chain(c: Candidates, idx: list[int], feed_mm_min: float, profile, budget: int,
+                 max_points: int, min_len_mm: float, t_idx: float | None = None,
+                 before: np.ndarray | None = None,
+                 after: np.ndarray | None = None) -> tuple[list[int], float]:
+    """Local search on the chain ``idx`` judged by the full motion model (rest to rest, as
+    ``postproc.sim.simulate_polyline``; many chains per model run,
+    :func:`postproc.regen.timing.batch_times_s`) -- the planner's real rules, which the
+    junction costs of :func:`optimal_chain` leave out (LinuxCNC: blend arcs at half
+    tangential acceleration, lines at full, the block into the stop at half).
+
+    Only vertices next to a junction slower than the feed are touched (elsewhere the
+    chain already cruises at F).  Moves at vertex k (a, b, c = points k-1, k, k+1): a
+    *bevel* -- a new point ``REFINE_BEVELS`` of the way from b to c: the short block caps
+    the blend arcs at both its ends (tp.c: a blend uses at most half of each neighbour),
+    so the long blocks keep more straight line at full acceleration where the speed is
+    limited by acceleration rather than by the corners --, a shift of b, or of b and c
+    together, by ``REFINE_SHIFTS`` samples, and the removal of b.  Every move keeps each
+    edge feasible (chord error <= E, length within the candidate bounds) and the chain
+    within ``max_points``.  Each round predicts every move on the current chain in one
+    model run, applies the improving moves that do not touch each other (or the best
+    one alone when together they are slower) and stops when a round gains less than
+    ``REFINE_MIN_GAIN_S`` or ``budget`` chains have been predicted.  With ``before`` /
+    ``after`` (the program's moves around the piece, :func:`postproc.regen.timing.
+    with_context`) every chain is judged between them.  Returns the chain and its
+    predicted time (``t_idx``: that of ``idx``, when known)."""
+    from dataclasses import replace
+
+    from ..sim import simulate_polyline
+    from .timing import batch_times_s, with_context
+
+    p, D = c.sm.p, c.D
+    lead = len(before) - 1 if before is not None and len(before) > 1 else 0
+    F = min(feed_mm_min, profile.max_feed_mm_min) / 60.0
+
+    def feas(a: int, b: int) -> bool:
+        d = b - a
+        return 1 <= d <= D and bool(c.feas[a, d - 1]) and \
+            float(np.linalg.norm(p[b] - p[a])) >= min_len_mm * (1 - 1e-9)
+
+    def poly(ch):
+        return with_context(p[ch], before, after)
+
+    ch = list(idx)
+    best = float(simulate_polyline(poly(ch), feed_mm_min, profile).total_time_s) if t_idx is None else t_idx
+    # where the speed is below the feed: the samples between the neighbours of every slow
+    # junction of the starting chain (junction speeds per vertex: without the naive-CAM merge)
+    v = simulate_polyline(poly(ch), feed_mm_min, replace(profile, naivecam=False)).plan.v_junction
+    v = v[lead:lead + len(ch)]
+    zone = np.zeros(c.m + 1, np.int64)
+    for k in np.flatnonzero(v < 0.98 * F):
+        zone[ch[max(k - 1, 0)]] += 1
+        zone[ch[min(k + 1, len(ch) - 1)] + 1] -= 1
+    zone = np.cumsum(zone)[:-1] > 0
+    n_eval = 1
+    while n_eval < budget and len(ch) > 2:
+        moves = [mv for k in range(1, len(ch) - 1) if zone[ch[k]]
+                 for mv in _moves(ch, k, feas, max_points)]
+        moves = moves[:max(0, budget - n_eval)]
+        if not moves:
+            break
+        trials = [_apply(ch, [mv]) for mv in moves]
+        t = batch_times_s([poly(tr) for tr in trials], feed_mm_min, profile)
+        n_eval += len(trials) + 1
+        order = np.argsort(t, kind="stable")
+        if not t[order[0]] < best - 1e-7:
+            break
+        chosen, used = [], np.zeros(len(ch) + 2, bool)
+        for i in order:
+            if not t[i] < best - 1e-7:
+                break
+            lo, hi, _ = moves[i]
+            if not used[max(lo - 1, 0):hi + 2].any():
+                chosen.append(moves[i])
+                used[max(lo - 1, 0):hi + 2] = True
+        comp = _apply(ch, chosen)
+        t_comp = float(batch_times_s([poly(comp)], feed_mm_min, profile)[0]) if len(chosen) > 1 else np.inf
+        prev = best
+        if len(comp) <= max_points and t_comp < t[order[0]]:
+            ch, best = comp, t_comp
+        else:
+            ch, best = trials[order[0]], float(t[order[0]])
+        if prev - best < REFINE_MIN_GAIN_S:
+            break
+    return ch, best

@@ -127,3 +127,87 @@ def curve_lower_bound_s(spline, feed_mm_min: float, profile, *, n: int = 20001,
 
 def lower_bound_s(splines_and_feeds, profile) -> float:
     return math.fsum(curve_lower_bound_s(sp, f, profile) for sp, f in splines_and_feeds)
+
+
+def with_context(poly: np.ndarray, before: np.ndarray | None = None,
+                 after: np.ndarray | None = None) -> np.ndarray:
+    """``poly`` between the moves the program runs before it (``before``, ending at
+    ``poly[0]``) and after it (``after``, starting at ``poly[-1]``): one polyline."""
+    parts = ([np.asarray(before, float)[:-1]] if before is not None and len(before) > 1 else []) + \
+        [np.asarray(poly, float)] + \
+        ([np.asarray(after, float)[1:]] if after is not None and len(after) > 1 else [])
+    return parts[0] if len(parts) == 1 else np.vstack(parts)
+
+
+def _line_path(p0: np.ndarray, p1: np.ndarray, owner: np.ndarray, stop: np.ndarray,
+               feed_mm_min: float):
+    """A :class:`postproc.sim.path.Path` of feed lines p0 -> p1 (``owner`` in ``line``,
+    ``stop``: the control is at rest, after a non-motion stop, before the segment)."""
+    from ..sim.path import LINE, Path
+
+    keep = np.linalg.norm(p1 - p0, axis=1) > 1e-9      # as path._build: no zero-length moves
+    p0, p1, owner, stop = p0[keep], p1[keep], owner[keep], stop[keep]
+    n = len(p0)
+    d = p1 - p0
+    length = np.linalg.norm(d, axis=1)
+    t = d / length[:, None]
+    z, z3 = np.zeros(n), np.zeros((n, 3))
+    return Path(p0, p1, np.full(n, LINE, np.int8), length, np.full(n, feed_mm_min / 60.0),
+                np.full(n, np.inf), z3, np.zeros(n, np.int8), z, z, z, t, t.copy(), stop,
+                np.zeros(n, bool), z, np.full(n, np.nan), owner.astype(np.int64))
+
+
+def piece_time_s(poly: np.ndarray, feed_mm_min: float, profile, before: np.ndarray | None = None,
+                 after: np.ndarray | None = None) -> float:
+    """Predicted time of the moves of ``poly`` alone when the program runs them between
+    ``before`` and ``after`` (:func:`with_context`; none: rest to rest, the time of
+    ``simulate_polyline``).  Segments the naive-CAM merge joins across the piece's ends
+    count for the part they start in."""
+    from ..sim import simulate_path
+
+    q = with_context(poly, before, after)
+    lead = len(before) - 1 if before is not None and len(before) > 1 else 0
+    owner = np.zeros(len(q) - 1, np.int64)
+    owner[lead:lead + len(poly) - 1] = 1
+    owner[lead + len(poly) - 1:] = 2
+    stop = np.zeros(len(q) - 1, bool)
+    stop[:1] = True
+    sim = simulate_path(_line_path(q[:-1], q[1:], owner, stop, feed_mm_min), profile)
+    return float(sim.seg_time_s[sim.path.line == 1].sum())
+
+
+def batch_times_s(polys, feed_mm_min: float, profile) -> np.ndarray:
+    """Rest-to-rest predicted times of many polylines ((n_i + 1, 3) mm each) at one feed,
+    from one run of the motion model (``postproc.sim.simulate_path``): the polylines are
+    laid end to end as one path, each starting after a stop (a non-motion stop, as a
+    single ``simulate_polyline`` has it: its last block runs into a parabolic stop) and
+    joined by a connecting move whose time is not counted.  Equal, polyline by polyline,
+    to ``simulate_polyline(p, feed_mm_min, profile).total_time_s`` (tested), at a
+    fraction of the cost of one call per polyline."""
+    from ..sim import simulate_path
+
+    polys = [np.asarray(q, float) for q in polys]
+    if not polys:
+        return np.zeros(0)
+    p0s, p1s, owner, first = [], [], [], []
+    prev_end = None
+    for i, q in enumerate(polys):
+        if prev_end is not None and np.linalg.norm(q[0] - prev_end) > 1e-9:
+            p0s.append(prev_end[None, :])
+            p1s.append(q[:1])
+            owner.append(np.array([-1]))
+            first.append(np.array([True]))
+        m = len(q) - 1
+        p0s.append(q[:-1])
+        p1s.append(q[1:])
+        owner.append(np.full(m, i))
+        f = np.zeros(m, bool)
+        f[:1] = True
+        first.append(f)
+        prev_end = q[-1]
+    path = _line_path(np.concatenate(p0s), np.concatenate(p1s), np.concatenate(owner),
+                      np.concatenate(first), feed_mm_min)
+    sim = simulate_path(path, profile)
+    own = sim.path.line
+    ok = own >= 0
+    return np.bincount(own[ok], weights=sim.seg_time_s[ok], minlength=len(polys))

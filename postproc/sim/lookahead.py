@@ -162,6 +162,9 @@ def plan(path: Path, profile: MachineProfile) -> Plan:
 
     alpha = junction_angles(path)
     cap, blend = _corner_caps(path, profile, alpha, feed)
+    if n > 1:   # no blend where the control stops (tp.c: no blend unless the previous
+        # move ends in a blend, TC_TERM_COND_PARABOLIC): the stop takes no line length
+        blend[1:-1] = np.where(path.stop_before[1:], 0.0, blend[1:-1])
     if profile.planner == "linuxcnc" and n:
         accel, vmax = _linuxcnc_limits(path, profile, cap, blend, accel, vmax)
     if n:
