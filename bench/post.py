@@ -4,17 +4,20 @@ For each size (default 1M lines; ``--sizes 1000000,4000000``) and each mode
 (``--points original`` and ``--points corner-aware``) and ``--jobs`` value it
 runs the real command line in a child process::
 
-    repost IN --dialect fanuc -o OUT --force --points MODE --jobs N --no-predict
+    repost IN --dialect DIALECT -o OUT --force --points MODE --jobs N --no-predict
 
 (the prediction of the summary line is the motion model's cost, benchmarked by
 ``bench/sim.py``; it is skipped for programs over 1 MiB anyway)
 
 and records wall time, CPU time (user + system), lines/s of each and the
-child's peak RSS (``os.wait4`` rusage, so each figure belongs to one child
-only; with ``--jobs`` > 1 the workers' CPU is not included, so compare those
-by wall time).  The machine is shared: CPU time is the steadier figure.  The input is the
-deterministic 3D finishing program of ``bench/parse.py``.  Results print as a
-table and, with ``--json FILE``, as data (``bench/run.py`` collects them).
+child's peak RSS (``os.wait4`` rusage: the child and the worker processes it
+waited for -- with ``--jobs`` > 1 the CPU figure is the total over all of
+them, the RSS the largest single process).  ``--dialect`` picks the output
+dialect and with it the default machine profile (default fanuc; gnc62 has the
+slowest, gnc62-kmc400u).  The machine is shared: CPU time is the steadier
+figure.  The input is the deterministic 3D finishing program of
+``bench/parse.py``.  Results print as a table and, with ``--json FILE``, as
+data (``bench/run.py`` collects them).
 
 The memory check of the issue is a ratio measured in the same run:
 RSS(4M lines) / RSS(1M lines) <= 1.2 (streaming: memory bounded by the longest
@@ -51,7 +54,8 @@ def run_child(argv: list[str]) -> dict:
             "peak_rss_mib": usage.ru_maxrss / 1024.0, "stderr": err[-2000:]}
 
 
-def bench_post(sizes: list[int], modes: list[str], jobs: list[int], workdir: Path) -> list[dict]:
+def bench_post(sizes: list[int], modes: list[str], jobs: list[int], workdir: Path,
+               dialect: str = "fanuc") -> list[dict]:
     rows: list[dict] = []
     exe = [sys.executable, "-m", "postproc.cli"]
     for n in sizes:
@@ -61,10 +65,10 @@ def bench_post(sizes: list[int], modes: list[str], jobs: list[int], workdir: Pat
         for mode in modes:
             for j in jobs:
                 out = workdir / f"out_{n}_{mode}_{j}.nc"
-                r = run_child(exe + [str(src), "--dialect", "fanuc", "-o", str(out), "--force",
+                r = run_child(exe + [str(src), "--dialect", dialect, "-o", str(out), "--force",
                                      "--points", mode, "--jobs", str(j), "--no-predict"])
                 ok = r["status"] == 0
-                r.update(lines=n, points=mode, jobs=j,
+                r.update(lines=n, points=mode, jobs=j, dialect=dialect,
                          lines_per_s=n / r["wall_s"] if ok else None,
                          lines_per_cpu_s=n / r["cpu_s"] if ok and r["cpu_s"] > 0 else None)
                 rows.append(r)
@@ -98,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sizes", default="1000000", help="comma-separated line counts")
     ap.add_argument("--points", default="original,corner-aware")
     ap.add_argument("--jobs", default="1,2")
+    ap.add_argument("--dialect", default="fanuc", help="output dialect (its default machine profile)")
     ap.add_argument("--json", help="write the rows as JSON here")
     ap.add_argument("--workdir", help="keep generated programs here (default: a temp folder)")
     a = ap.parse_args(argv)
@@ -107,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(a.workdir) if a.workdir else Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
-        rows = bench_post(sizes, modes, jobs, work)
+        rows = bench_post(sizes, modes, jobs, work, a.dialect)
     print(table(rows))
     failed = [r for r in rows if r["status"] != 0]
     for r in failed:

@@ -17,8 +17,11 @@ pure re-post), corresponding moves are sampled with the same parameters and
 segment is the same convex combination of its ends in both paths).
 Otherwise a certified upper bound is computed (see :func:`_one_way`): each
 piece of one path is bounded by its distance to a single segment of the
-other (convexity), pieces are bisected until bounded, nearest segments come
-from a KD-tree (scipy).  Feeds are compared with that certifying segment.
+other (convexity; tight where it is the denser path) or by the projection
+chain of the other path's vertices around it (:func:`chain_bound`; tight where
+the other path is denser), pieces still above the target are bisected; nearest
+segments come from the arc-length position with a local descent, else a
+KD-tree (scipy).  Feeds are compared with that certifying segment.
 """
 
 from __future__ import annotations
@@ -181,9 +184,32 @@ def _seg_dist(q, a0, a1):
     """Distance of points ``q`` to segments ``[a0, a1]`` (row-wise)."""
     d = a1 - a0
     L2 = np.einsum("ij,ij->i", d, d)
-    t = np.where(L2 > 0, np.einsum("ij,ij->i", q - a0, d) / np.where(L2 > 0, L2, 1), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    return np.linalg.norm(q - (a0 + d * t[:, None]), axis=1)
+    w = q - a0
+    t = np.clip(np.einsum("ij,ij->i", w, d) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    w -= d * t[:, None]
+    return np.sqrt(np.einsum("ij,ij->i", w, w))
+
+
+def chain_bound(P: np.ndarray, Q: np.ndarray, k0: np.ndarray, k1: np.ndarray,
+                verts: np.ndarray) -> np.ndarray:
+    """Per piece [P, Q]: the largest perpendicular distance to the line PQ of the vertices
+    ``verts[k0..k1]`` of a polyline when their projections on PQ start at t <= 0 and end
+    at t >= 1 (else inf).  Certified: the projection of that connected chain covers
+    [0, 1], so every x = P + t (Q - P) has a chain point y with the same t, and |x - y| is
+    y's perpendicular offset, a convex combination of its segment's vertex offsets."""
+    k1 = np.maximum(k1, k0)
+    cnt = k1 - k0 + 1
+    owner = np.repeat(np.arange(len(P)), cnt)
+    first = np.cumsum(cnt) - cnt
+    v = verts[np.arange(owner.size) - first[owner] + k0[owner]]
+    d = (Q - P)[owner]
+    L2 = np.einsum("ij,ij->i", d, d)
+    w = v - P[owner]
+    t = np.einsum("ij,ij->i", w, d) / np.where(L2 > 0, L2, 1.0)
+    w -= t[:, None] * d
+    out = np.maximum.reduceat(np.sqrt(np.einsum("ij,ij->i", w, w)), first)
+    ok = (t[first] <= 0.0) & (t[first + cnt - 1] >= 1.0) & (L2[first] > 0)
+    return np.where(ok, out, np.inf)
 
 
 class _Nearest:
@@ -244,8 +270,9 @@ class _Nearest:
 
 class _Window:
     """Nearest segment of a polyline for points that follow it: first the segments
-    around the point's arc-length position (``WINDOW`` either side; any segment gives
-    an upper bound of the distance, which is all :func:`_one_way` needs), then, for
+    around the point's arc-length position (one either side, then a descent of up to
+    ``WINDOW`` steps while the distance falls; any segment gives an upper bound of
+    the distance, which is all :func:`_one_way` needs), then, for
     the points that are not already within ``tol``, the exact nearest segment
     (:class:`_Nearest`, built on first use).  Where the paths follow each other the
     window holds the true nearest segment, so the figure is as tight as the
@@ -260,18 +287,39 @@ class _Window:
         self.cum = np.cumsum(np.linalg.norm(a1 - a0, axis=1))
         self.total = float(self.cum[-1]) if len(self.cum) else 0.0
         self.exact: _Nearest | None = None
+        # the path as vertices (verts[k] = a0[k], then a1[-1]) and where it is broken
+        self.verts = np.vstack([a0, a1[-1:]])
+        self.vpos = np.concatenate([[0.0], self.cum])
+        gap = np.zeros(len(a0), dtype=bool)
+        gap[:-1] = np.any(a1[:-1] != a0[1:], axis=1)
+        self.gaps = np.concatenate([[0], np.cumsum(gap)])
 
     def query(self, q: np.ndarray, s_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Segments j0 - 1 .. j0 + 1 around the arc-length position, then a descent to
+        the side of the best one while the distance falls (at most ``WINDOW`` steps)."""
         m = len(self.a0)
-        j0 = np.searchsorted(self.cum, s_q)
+        j0 = np.minimum(np.searchsorted(self.cum, s_q), m - 1)
         best = np.full(len(q), np.inf)
-        arg = np.zeros(len(q), dtype=np.int64)
-        for off in range(-self.WINDOW, self.WINDOW + 1):
+        arg = j0.copy()
+        for off in (-1, 0, 1):
             j = np.clip(j0 + off, 0, m - 1)
             d = _seg_dist(q, self.a0[j], self.a1[j])
             better = d < best
             best[better] = d[better]
             arg[better] = j[better]
+        for side in (-1, 1):
+            idx = np.flatnonzero(arg - j0 == side)
+            cur = arg[idx]
+            for _ in range(self.WINDOW):
+                nxt = cur + side
+                ok = (nxt >= 0) & (nxt < m)
+                idx, cur, nxt = idx[ok], cur[ok], nxt[ok]
+                if idx.size == 0:
+                    break
+                d = _seg_dist(q[idx], self.a0[nxt], self.a1[nxt])
+                better = d < best[idx]
+                idx, cur = idx[better], nxt[better]
+                best[idx], arg[idx] = d[better], cur
         far = np.flatnonzero(best > self.tol)
         if far.size:
             if self.exact is None:
@@ -282,6 +330,20 @@ class _Window:
             arg[far[better]] = s2[better]
         return best, arg
 
+    def chain(self, P: np.ndarray, Q: np.ndarray, SP: np.ndarray, SQ: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:func:`chain_bound` of pieces [P, Q] (arc-length positions SP, SQ) against the
+        vertices from two before SP to one after SQ (inf where the chain is broken);
+        returns the bound and the chain's first and last segment."""
+        nv = len(self.verts)
+        k0 = np.clip(np.searchsorted(self.vpos, SP, side="right") - 2, 0, nv - 1)
+        k1 = np.clip(np.searchsorted(self.vpos, SQ, side="left") + 1, 0, nv - 1)
+        k1 = np.maximum(k1, k0 + 1)
+        k1 = np.minimum(k1, nv - 1)
+        b = chain_bound(P, Q, k0, k1, self.verts)
+        broken = self.gaps[k1] - self.gaps[k0] > 0
+        return np.where(broken, np.inf, b), k0, k1 - 1
+
 
 def _one_way(src, dst, tol: float, feed_tol: float, max_evals: int | None = None):
     """Certified upper bound of ``sup_{x in src} dist(x, dst)`` and feed mismatches.
@@ -289,10 +351,12 @@ def _one_way(src, dst, tol: float, feed_tol: float, max_evals: int | None = None
     A piece ``[p, q]`` of ``src`` is certified by one ``dst`` segment ``S``:
     distance to a segment is convex along a line, so over ``[p, q]`` it is at
     most ``max(dist(p, S), dist(q, S))``; ``S`` is the nearest segment of
-    ``p`` or of ``q``.  Pieces whose bound exceeds ``tol`` are bisected
-    (vectorised, level by level); a piece left after ``max_evals`` (default
-    ``20 n + 10**6``) point
-    evaluations keeps the Lipschitz bound ``(d_p + d_q + |pq|) / 2``.
+    ``p`` or of ``q`` (tight where ``src`` is the denser path).  A piece that bound
+    leaves above the target gets the chain bound (:func:`chain_bound` against the ``dst``
+    vertices around its arc-length span: tight where ``dst`` is the denser path).  Pieces
+    still above it are bisected (vectorised, level by level); a piece left after
+    ``max_evals`` (default ``20 n + 10**6``) point evaluations keeps the Lipschitz bound
+    ``(d_p + d_q + |pq|) / 2``.  Shared vertices of consecutive pieces are queried once.
     Returns ``(bound, worst_sample, feed_mismatches)``.
     """
     p0, p1, pf = src
@@ -310,14 +374,19 @@ def _one_way(src, dst, tol: float, feed_tol: float, max_evals: int | None = None
     cs = np.cumsum(Ls)
     scale = near.total / cs[-1] if cs[-1] > 0 else 1.0
     SP, SQ = (cs - Ls) * scale, cs * scale        # arc length of P and Q, in dst units
-    pts = np.vstack([p0, p1])
-    d, s = near.query(pts, np.concatenate([SP, SQ]))
     n = len(p0)
+    shared = np.zeros(n, dtype=bool)              # p1[i] is p0[i + 1]
+    shared[:-1] = np.all(p1[:-1] == p0[1:], axis=1)
+    own = np.flatnonzero(~shared)
+    d, s = near.query(np.vstack([p0, p1[own]]), np.concatenate([SP, SQ[own]]))
+    dP, sP = d[:n], s[:n]
+    dQ, sQ = np.empty(n), np.empty(n, dtype=np.int64)
+    dQ[:-1], sQ[:-1] = dP[1:], sP[1:]
+    dQ[own], sQ[own] = d[n:], s[n:]
     if max_evals is None:
-        max_evals = 20 * len(pts) + 1_000_000     # bounded work, proportional to the input
+        max_evals = 20 * (n + 1) + 1_000_000      # bounded work, proportional to the input
     P, Q, F = p0, p1, pf
-    dP, sP, dQ, sQ = d[:n], s[:n], d[n:], s[n:]
-    bound_all, worst, bad_feed, evals = 0.0, float(d.max()), 0, len(pts)
+    bound_all, worst, bad_feed, evals = 0.0, float(d.max()), 0, len(d)
     for _ in range(48):
         b1 = np.maximum(dP, _seg_dist(Q, a0[sP], a1[sP]))
         b2 = np.maximum(_seg_dist(P, a0[sQ], a1[sQ]), dQ)
@@ -325,6 +394,14 @@ def _one_way(src, dst, tol: float, feed_tol: float, max_evals: int | None = None
         bound = np.where(use1, b1, b2)
         seg = np.where(use1, sP, sQ)
         target = min(tol, max(1.1 * worst, tol / 20))   # tight enough to be a useful figure
+        high = np.flatnonzero(bound > target)
+        if high.size:
+            ch, c0, c1 = near.chain(P[high], Q[high], SP[high], SQ[high])
+            better = ch < bound[high]
+            hb = high[better]
+            bound[hb] = ch[better]
+            mid = np.searchsorted(near.cum, 0.5 * (SP[hb] + SQ[hb]))
+            seg[hb] = np.clip(mid, c0[better], c1[better])
         done = bound <= target
         if done.any():
             bound_all = max(bound_all, float(bound[done].max()))

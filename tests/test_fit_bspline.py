@@ -51,3 +51,27 @@ def test_make_curve_rejects_bad_definition():
     with pytest.raises(ReposError) as e:
         make_curve(3, [0, 0, 0, 1, 1, 1], [[0, 0], [1, 0], [2, 0], [3, 0]])
     assert e.value.code == 205
+
+
+def test_shared_basis_derivatives_equal_the_derivative_curves():
+    # Spline.derivs evaluates C, C', C'' from one basis triangle; the reference evaluates
+    # each derivative curve (P&T eq. 3.8) with its own knots and basis
+    from postproc.fit.bspline import _eval_poly
+
+    rng = np.random.default_rng(5)
+    for p in (2, 3, 4):
+        n = 15
+        kn = np.concatenate([np.zeros(p + 1), np.sort(rng.random(n - p - 1)), np.ones(p + 1)])
+        kn[p + 3] = kn[p + 4]                        # a double interior knot
+        for w in (None, rng.random(n) + 0.5):
+            sp = Spline(p, kn, rng.random((n, 3)), w)
+            u = np.concatenate([rng.random(500), [0.0, 1.0, kn[p + 3]]])
+            got = sp.derivs(u, 2)
+            hs = [_eval_poly(k, q, c, u) for (k, q, c) in sp._deriv_chain]
+            if w is not None:
+                wt, a = [h[:, 3:4] for h in hs], [h[:, :3] for h in hs]
+                c0 = a[0] / wt[0]
+                c1 = (a[1] - wt[1] * c0) / wt[0]
+                hs = [c0, c1, (a[2] - 2 * wt[1] * c1 - wt[2] * c0) / wt[0]]
+            for g, h in zip(got, hs):
+                assert np.abs(g - h).max() <= 1e-9 * max(1.0, np.abs(h).max())

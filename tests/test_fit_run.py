@@ -67,3 +67,22 @@ def test_dump_curve_round_trips_through_geomdl(tmp_path):
     u = np.linspace(0, 1, 51)
     assert np.abs(np.array(crv.evaluate_list(list(u))) - sp(u)).max() < 1e-9
     assert json.loads(path.read_text())["shape"]["type"] == "curve"
+
+
+def test_polyline_deviation_is_a_certified_upper_bound():
+    # the bound (vertex errors + du^2/8 max|C''|, subdivided where loose) is never below
+    # the curve's densely sampled distance to the polyline, and not far above the larger
+    # of that and the fit's own vertex-error bound
+    from postproc.fit import _sampled_deviation
+
+    sp = s_curve()
+    rng = np.random.default_rng(11)
+    for spacing, noise in ((601, 2e-4), (121, 1e-3), (2001, 0.0)):
+        u = np.linspace(0, 1, spacing)
+        poly = sp(u)
+        poly[1:-1, :2] += rng.normal(0, noise, (spacing - 2, 2)) if noise else 0.0
+        res = fit_polyline(poly, FitSettings(fit_tolerance_mm=0.001, chord_tolerance_mm=0.5))
+        bound = polyline_deviation(res.spline, poly, res.params)
+        dense = _sampled_deviation(res.spline, poly, res.params, 64)
+        assert bound >= dense - 1e-12
+        assert bound <= max(1.25 * res.max_error_mm, 1.02 * dense) + 1e-6

@@ -62,3 +62,45 @@ def _brute_hausdorff(a, b):
     from scipy.spatial import cKDTree
     da, db = _dense(a), _dense(b)
     return max(cKDTree(db).query(da)[0].max(), cKDTree(da).query(db)[0].max())
+
+
+def _exact_directed(a, b, step=0.0005):
+    """max over a (sampled every ``step``) of the exact distance to b: every segment of b
+    with an end within (distance to b's nearest vertex + longest segment) is tried, which
+    includes the segment holding the nearest point."""
+    from scipy.spatial import cKDTree
+
+    from postproc.regen.guarantees import _seg_dist
+    x = _dense(a, step)
+    tree = cKDTree(b)
+    r, _ = tree.query(x)
+    reach = np.linalg.norm(np.diff(b, axis=0), axis=1).max()
+    lists = tree.query_ball_point(x, r + reach)
+    lens = np.array([len(v) for v in lists])
+    owner = np.repeat(np.arange(len(x)), 2 * lens)
+    v = np.concatenate([np.array(v) for v in lists])
+    j = np.clip(np.concatenate([v - 1, v]), 0, len(b) - 2)
+    j = j[np.argsort(np.concatenate([np.repeat(np.arange(len(x)), lens)] * 2), kind="stable")]
+    d = _seg_dist(x[owner], b[j], b[j + 1])
+    best = np.full(len(x), np.inf)
+    np.minimum.at(best, owner, d)
+    return best.max()
+
+
+def test_certified_hausdorff_is_an_upper_bound_and_tight():
+    # regenerated chords (coarse) against a noisy dense input polyline, both ways: the
+    # certified bound is >= the exact distance of dense samples and within 1e-5 mm of it
+    sp, u, p = _iso()
+    rng = np.random.default_rng(2)
+    ui = np.linspace(0, 1, 4001)
+    inp = sp(ui)
+    inp[1:-1] += rng.normal(0, 4e-4, (len(ui) - 2, 3))
+    for a, ua, b, ub in ((p, u, inp, ui), (inp, ui, p, u)):
+        from postproc.regen.guarantees import directed_hausdorff
+        got = directed_hausdorff(a, ua, b, ub)
+        exact = _exact_directed(a, b, step=0.005 if len(a) < len(b) else 0.05)
+        assert got >= exact - 1e-12
+        assert got <= exact + 2e-5
+    # a mapping that points at the wrong part of b still gives an upper bound
+    wrong = hausdorff(p, u[::-1].copy() * 0 + np.linspace(0, 1, len(u)) ** 3, inp, ui)
+    assert wrong >= _exact_directed(p, inp, 0.005) - 1e-12

@@ -156,3 +156,35 @@ def test_pieces_already_at_the_bound_are_kept_as_programmed_without_a_refit(monk
     st2 = RegenStats()
     list(process(items, RegenSettings(points="iso-chord"), lcnc_profile(), st2))
     assert st2.runs_refit == 1 and "near-bound" not in st2.kept
+
+
+def test_pieces_in_any_batches_give_the_items_of_process():
+    # --jobs: a run's pieces (regen.split.pieces_of) may be regenerated in any batches
+    # (regen.split.regen_pieces, one per worker task); concatenated in order they are
+    # exactly what process yields
+    import pickle
+
+    from postproc.regen.split import pieces_of, regen_pieces
+
+    _, pts = program(spacing=1.0)
+    rows = np.vstack([pts[1:], pts[::-1] + np.array([0.0, 3.0, 0.0])])     # and the next row
+    text = "G21 G90 G17 G94\nG0 X0 Y0 Z0\n" + "\n".join(
+        f"G1 X{p[0]:.5f} Y{p[1]:.5f}" + (" F15000" if i == 0 else "") for i, p in enumerate(rows)) + "\nM30\n"
+    items = items_of(text)
+    s = RegenSettings(points="iso-chord")
+    prof = lcnc_profile()
+    want = list(process(items, s, prof))
+    got = []
+    for it in items:
+        if not isinstance(it, Run):
+            got.append(it)
+            continue
+        pcs = pickle.loads(pickle.dumps(pieces_of(it, s, prof)))     # as sent to a worker
+        assert len(pcs) >= 2
+        for k in range(0, len(pcs), 2):
+            got.extend(regen_pieces(pcs[k:k + 2], s, prof))
+    assert len(got) == len(want)
+    for g, w in zip(got, want):
+        assert type(g) is type(w)
+        if isinstance(w, Run):
+            assert np.array_equal(g.points, w.points) and g.origin == w.origin

@@ -140,3 +140,37 @@ def test_arc_sampling_cost_is_bounded():
     rep = _verify(prog, prog, max_total_arc_samples=20000)
     assert rep.ok and "to bound the cost" in rep.format()
     assert "to bound the cost" not in _verify(prog, prog).format()
+
+
+def test_one_way_bound_dense_against_coarse_and_back():
+    # a wavy dense path (0.05 mm steps, the shape of a CAM finishing pass) and its chords
+    # 1 mm long: both directions give a certified bound (>= the exact sup of dense
+    # samples) within 1 % of it, and a bump 0.02 mm high between two chord ends fails
+    from postproc.verify import _one_way
+
+    x = np.linspace(0, 40, 801)
+    dense = np.c_[x, 0.3 * np.sin(x / 3), 0.1 * np.cos(x / 5)]
+    coarse = dense[::20].copy()
+
+    def segs(p):
+        return p[:-1], p[1:], np.full(len(p) - 1, 600.0)
+
+    def exact(src, dst, n=40):
+        t = np.linspace(0, 1, n)[:, None, None]
+        pts = (src[:-1][None] * (1 - t) + src[1:][None] * t).reshape(-1, 3)
+        a, b = dst[:-1], dst[1:]
+        d = b - a
+        tt = np.clip(np.einsum("pij,ij->pi", pts[:, None] - a[None], d) / np.einsum("ij,ij->i", d, d), 0, 1)
+        return np.linalg.norm(pts[:, None] - (a[None] + tt[..., None] * d[None]), axis=2).min(axis=1).max()
+
+    for src, dst in ((dense, coarse), (coarse, dense)):
+        bound, _, bad_feed = _one_way(segs(src), segs(dst), 0.05, 0.01)
+        ref = exact(src, dst)
+        assert bad_feed == 0
+        assert ref - 1e-12 <= bound <= 1.01 * ref + 1e-6
+    bumped = dense.copy()
+    bumped[410, 1] += 0.02
+    bound, _, _ = _one_way(segs(coarse), segs(bumped), 0.01, 0.01)
+    assert bound >= exact(coarse, bumped) - 1e-12
+    bound, _, _ = _one_way(segs(bumped), segs(coarse), 0.01, 0.01)
+    assert bound > 0.01

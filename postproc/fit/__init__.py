@@ -58,12 +58,88 @@ class FitResult:
         return self.spline.to_geomdl()
 
 
-def polyline_deviation(sp: Spline, q: np.ndarray, u: np.ndarray, per_segment: int = 8) -> float:
-    """Max distance of the curve (sampled ``per_segment`` times between consecutive
-    vertex parameters) to the polyline segments q[k]q[k+1] around it (k-1..k+1)."""
+def second_derivative_bound(sp: Spline, ua: np.ndarray, ub: np.ndarray) -> np.ndarray:
+    """An upper bound of |C''(u)| over every interval [ua_i, ub_i] of a non-rational spline:
+    C'' is a B-spline with control points R_i (P&T eq. 3.8 twice) whose basis functions are
+    non-negative and sum to one, so on span s |C''| <= max |R_{s-p..s-2}| (convex hull)."""
+    p = sp.degree
+    if p < 2:
+        return np.zeros(len(ua))
+    from .bspline import find_spans
+    r = np.linalg.norm(sp._deriv_chain[2][2], axis=1)          # |R_i|, i = 0..n-3
+    n = len(sp.ctrl)
+    spans = np.arange(p, n)                                     # every span s
+    per = r[spans - p]
+    for k in range(1, p - 1):
+        per = np.maximum(per, r[spans - p + k])
+    sa = find_spans(sp.knots, p, ua) - p
+    sb = find_spans(sp.knots, p, ub) - p
+    out = np.maximum(per[sa], per[sb])
+    wide = np.flatnonzero(sb - sa > 1)                          # rare: spans in between
+    for i in wide.tolist():
+        out[i] = per[sa[i]:sb[i] + 1].max()
+    return out
+
+
+def _subdivided_bound(sp: Spline, q: np.ndarray, u: np.ndarray, m2: np.ndarray,
+                      idx: np.ndarray, n: int) -> np.ndarray:
+    """The bound of :func:`polyline_deviation` on intervals ``idx`` split into ``n`` pieces."""
+    m = len(q)
+    du = u[idx + 1] - u[idx]
+    t = np.arange(n + 1) / n
+    pts = sp((u[idx, None] + du[:, None] * t[None, :]).ravel()).reshape(len(idx), n + 1, 3)
+    best = np.full((len(idx), n), np.inf)
+    for off in (-1, 0, 1):
+        k = np.clip(idx + off, 0, m - 2)
+        a, b = q[k][:, None, :], q[k + 1][:, None, :]
+        ab = b - a
+        den = np.einsum("ijk,ijk->ij", ab, ab)
+        tt = np.einsum("ijk,ijk->ij", pts - a, ab) / np.where(den > 0, den, 1.0)
+        d = np.linalg.norm(pts - (a + np.clip(tt, 0.0, 1.0)[..., None] * ab), axis=2)
+        best = np.minimum(best, np.maximum(d[:, :-1], d[:, 1:]))
+    return (best + ((du / n) ** 2 / 8.0 * m2[idx])[:, None]).max(axis=1)
+
+
+def polyline_deviation(sp: Spline, q: np.ndarray, u: np.ndarray, per_segment: int = 8,
+                       vertex_err: np.ndarray | None = None, tol_mm: float | None = None) -> float:
+    """A certified upper bound of the curve's distance from the polyline ``q`` (``u``: the
+    curve parameter of every vertex).  On [u_k, u_k+1] the curve is within
+    (du^2 / 8) max|C''| of the chord C(u_k) C(u_k+1) (the linear-interpolation error bound),
+    which is within max(e_k, e_k+1) of the segment q_k q_k+1 (e_k = |C(u_k) - q_k|; points
+    at the same fraction of both chords).  Intervals where that bound exceeds the curve's
+    largest vertex error plus a quarter of it are subdivided into ``per_segment`` pieces
+    [v_j, v_j+1], each bounded by max(dist(C(v_j), S), dist(C(v_j+1), S)) + (dv^2 / 8)
+    max|C''| for the best S of segments k-1..k+1 (distance to a segment is convex along
+    a line); those still above ``tol_mm`` (when given) into 8 and 64 times as many, so a
+    fit is only rejected where the curve really comes within a hair of the tolerance.
+    Rational splines: sampled at ``per_segment`` points per interval.
+    ``vertex_err``: the e_k when already known (the fit computes them)."""
     m = len(q)
     if m < 2:
         return 0.0
+    e = np.linalg.norm(sp(u) - q, axis=1) if vertex_err is None else vertex_err
+    if sp.weights is not None:
+        return max(float(e.max()), _sampled_deviation(sp, q, u, per_segment))
+    du = np.diff(u)
+    m2 = second_derivative_bound(sp, u[:-1], u[1:])
+    bound = np.maximum(e[:-1], e[1:]) + du * du / 8.0 * m2
+    emax = float(e.max())
+    loose = np.flatnonzero(bound > 1.25 * emax + 1e-12)
+    if loose.size:
+        bound[loose] = np.minimum(bound[loose], _subdivided_bound(sp, q, u, m2, loose, per_segment))
+    if tol_mm is not None:
+        for n in (8 * per_segment, 64 * per_segment):
+            hi = np.flatnonzero(bound > tol_mm)
+            for c0 in range(0, hi.size, max(1, (1 << 21) // n)):
+                h = hi[c0:c0 + max(1, (1 << 21) // n)]
+                bound[h] = np.minimum(bound[h], _subdivided_bound(sp, q, u, m2, h, n))
+    return float(bound.max())
+
+
+def _sampled_deviation(sp: Spline, q: np.ndarray, u: np.ndarray, per_segment: int) -> float:
+    """Max distance of the curve sampled ``per_segment`` times per vertex interval to the
+    polyline segments around it (k-1..k+1)."""
+    m = len(q)
     t = (np.arange(1, per_segment) / per_segment)
     uu = (u[:-1, None] + (u[1:] - u[:-1])[:, None] * t[None, :]).ravel()
     seg = np.repeat(np.arange(m - 1), per_segment - 1)
@@ -89,11 +165,11 @@ def fit_polyline(q: np.ndarray, settings: FitSettings = FitSettings()) -> FitRes
     qk = q[keep]
     if len(qk) >= 2 and np.linalg.norm(qk[-1] - qk[-2]) <= 1e-9:
         qk = np.delete(qk, -2, axis=0)
-    sp, u, err, it = fit_points(qk, tol_mm=settings.fit_tolerance_mm, degree=settings.degree,
+    sp, u, err, it, dist = fit_points(qk, tol_mm=settings.fit_tolerance_mm, degree=settings.degree,
                                 params=settings.params, smooth=settings.smooth,
                                 points_per_span=settings.points_per_span,
                                 max_iter=settings.max_iterations)
-    dev = polyline_deviation(sp, qk, u)
+    dev = polyline_deviation(sp, qk, u, vertex_err=dist, tol_mm=settings.chord_tolerance_mm)
     if dev > settings.chord_tolerance_mm:
         raise ValueError(f"refit curve leaves the input polyline by {dev:.4g} mm "
                          f"(> chord tolerance {settings.chord_tolerance_mm} mm)")

@@ -30,22 +30,41 @@ def basis_funs(knots: np.ndarray, degree: int, u: np.ndarray,
     u = np.asarray(u, dtype=float)
     if spans is None:
         spans = find_spans(knots, degree, u)
+    return spans, basis_columns(knots, degree, u, spans, (degree,))[degree]
+
+
+def basis_columns(knots: np.ndarray, degree: int, u: np.ndarray, spans: np.ndarray,
+                  keep: tuple[int, ...]) -> dict[int, np.ndarray]:
+    """The Cox-de Boor triangle of :func:`basis_funs`, keeping column ``j`` (the non-zero
+    degree-j basis functions N_{s-j..s, j}(u), shape ``(len(u), j + 1)``) for every j in
+    ``keep``: one pass gives the bases of a curve and of its derivative curves."""
     m = u.shape[0]
     N = np.zeros((m, degree + 1))
     N[:, 0] = 1.0
-    left = np.empty((m, degree + 1))
-    right = np.empty((m, degree + 1))
+    out = {0: N[:, :1].copy()} if 0 in keep else {}
+    left = np.empty((degree + 1, m))
+    right = np.empty((degree + 1, m))
     for j in range(1, degree + 1):
-        left[:, j] = u - knots[spans + 1 - j]
-        right[:, j] = knots[spans + j] - u
+        left[j] = u - knots[spans + 1 - j]
+        right[j] = knots[spans + j] - u
         saved = np.zeros(m)
         for r in range(j):
-            den = right[:, r + 1] + left[:, j - r]
-            temp = np.divide(N[:, r], den, out=np.zeros(m), where=den != 0)
-            N[:, r] = saved + right[:, r + 1] * temp
-            saved = left[:, j - r] * temp
+            den = right[r + 1] + left[j - r]   # contains the (non-empty) span: > 0
+            temp = N[:, r] / np.where(den != 0, den, 1.0)
+            N[:, r] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
         N[:, j] = saved
-    return spans, N
+        if j in keep:
+            out[j] = N[:, :j + 1].copy()
+    return out
+
+
+def _combine(N: np.ndarray, ctrl: np.ndarray, base: np.ndarray) -> np.ndarray:
+    """sum_r N[:, r] ctrl[base + r] (A3.1)."""
+    out = N[:, :1] * ctrl[base]
+    for r in range(1, N.shape[1]):
+        out += N[:, r:r + 1] * ctrl[base + r]
+    return out
 
 
 def _eval_poly(knots: np.ndarray, degree: int, ctrl: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -54,11 +73,7 @@ def _eval_poly(knots: np.ndarray, degree: int, ctrl: np.ndarray, u: np.ndarray) 
         s = find_spans(knots, 0, u)
         return ctrl[s]
     spans, N = basis_funs(knots, degree, u)
-    out = np.zeros((u.shape[0], ctrl.shape[1]))
-    base = spans - degree
-    for r in range(degree + 1):
-        out += N[:, r:r + 1] * ctrl[base + r]
-    return out
+    return _combine(N, ctrl, spans - degree)
 
 
 def _deriv_ctrl(knots: np.ndarray, degree: int, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -118,7 +133,19 @@ class Spline:
     def derivs(self, u, order: int = 2) -> list[np.ndarray]:
         """``[C(u), C'(u), C''(u)][:order + 1]`` (quotient rule when rational)."""
         u = np.atleast_1d(np.asarray(u, dtype=float))
-        hs = [_eval_poly(k, p, c, u) for (k, p, c) in self._deriv_chain[:order + 1]]
+        p = self.degree
+        if p >= order:
+            # one basis triangle for the curve and its derivative curves: the derivative
+            # curve of order k (knots U[k:-k], degree p-k, control points D_k,i) has basis
+            # N'_{i,p-k} = N_{i+k,p-k} on U, so at span s it is column p-k of the same
+            # triangle with control points D_k[s-p .. s-p+(p-k)]
+            spans = find_spans(self.knots, p, u)
+            cols = basis_columns(self.knots, p, u, spans, tuple(p - k for k in range(order + 1)))
+            base = spans - p
+            hs = [_combine(cols[p - k], c, base)
+                  for k, (_, _, c) in enumerate(self._deriv_chain[:order + 1])]
+        else:
+            hs = [_eval_poly(k, q, c, u) for (k, q, c) in self._deriv_chain[:order + 1]]
         if self.weights is None:
             return hs
         w = [h[:, 3:4] for h in hs]

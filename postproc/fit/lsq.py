@@ -5,9 +5,10 @@ approximation with fixed end points) with a small second-difference penalty
 on the control points (Eilers & Marx P-splines) so every system is regular;
 the normal equations are banded (bandwidth p) and solved with
 ``scipy.linalg.solveh_banded``.  Parameters start as chord-length or
-centripetal (P&T eq. 9.4-9.6) and are corrected by Newton point projection
-(P&T eq. 6.3) after every solve, so the error measured is the true distance
-of each data point to the curve.  Knots are inserted (at the median parameter
+centripetal (P&T eq. 9.4-9.6); after a solve, |C(u_k) - Q_k| (an upper bound of
+the point's distance to the curve) is checked first, and only when it exceeds
+the tolerance are the parameters corrected by Newton point projection (P&T
+eq. 6.3), so the error measured is the true distance where it matters.  Knots are inserted (at the median parameter
 of the offending points of a span) until every point is within the tolerance.
 """
 
@@ -61,9 +62,10 @@ def solve_lsq(q: np.ndarray, u: np.ndarray, knots: np.ndarray, degree: int,
     ku = max(degree, 2)
     band = np.zeros((ku + 1, n))
     _band_add(band, start, N)
-    rhs = np.zeros((n, q.shape[1]))
-    for r in range(degree + 1):
-        np.add.at(rhs, start + r, N[:, r:r + 1] * q)
+    rhs = np.empty((n, q.shape[1]))
+    idx = (start[:, None] + np.arange(degree + 1)[None, :]).ravel()
+    for c in range(q.shape[1]):
+        rhs[:, c] = np.bincount(idx, weights=(N * q[:, c:c + 1]).ravel(), minlength=n)[:n]
     if smooth > 0 and n >= 3:
         d2 = np.tile([1.0, -2.0, 1.0], (n - 2, 1)) * np.sqrt(smooth)
         _band_add(band, np.arange(n - 2), d2)
@@ -85,25 +87,32 @@ def solve_lsq(q: np.ndarray, u: np.ndarray, knots: np.ndarray, degree: int,
     return solveh_banded(band, rhs, lower=False, check_finite=False)
 
 
-def project_params(sp: Spline, q: np.ndarray, u: np.ndarray, iterations: int = 3) -> np.ndarray:
-    """Newton point projection (P&T eq. 6.3) of every data point; ends stay at the domain ends."""
+def project_params(sp: Spline, q: np.ndarray, u: np.ndarray, iterations: int = 3,
+                   settle_mm: float = 1e-9) -> np.ndarray:
+    """Newton point projection (P&T eq. 6.3) of every data point; ends stay at the domain ends.
+    Stops early once no point moves along the curve by more than ``settle_mm``
+    (|step| |C'|: Newton converges quadratically, the next step would be far smaller)."""
     a, b = sp.domain
     u = u.copy()
     for _ in range(iterations):
         c, d1, d2 = sp.derivs(u, 2)
         r = c - q
         f = np.einsum("ij,ij->i", r, d1)
-        df = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, d2)
+        sq = np.einsum("ij,ij->i", d1, d1)
+        df = sq + np.einsum("ij,ij->i", r, d2)
         step = np.divide(f, df, out=np.zeros_like(f), where=df > 0)
         u = np.clip(u - step, a, b)
+        if float(np.max(step * step * sq, initial=0.0)) <= settle_mm * settle_mm:
+            break
     u[0], u[-1] = a, b
     return np.maximum.accumulate(u)
 
 
 def fit_points(q: np.ndarray, *, tol_mm: float, degree: int = 3, params: str = "chord",
                smooth: float = 1e-6, points_per_span: int = 8, max_iter: int = 40
-               ) -> tuple[Spline, np.ndarray, float, int]:
-    """Fit ``q`` (m, 3); return (spline, parameter of every point, max distance, iterations).
+               ) -> tuple[Spline, np.ndarray, float, int, np.ndarray]:
+    """Fit ``q`` (m, 3); return (spline, parameter of every point, max distance, iterations,
+    |C(u_k) - Q_k| of every point).
 
     Raises ``ValueError`` when the tolerance cannot be met (the caller turns it
     into RP301 or passes the run through)."""
@@ -122,11 +131,17 @@ def fit_points(q: np.ndarray, *, tol_mm: float, degree: int = 3, params: str = "
     for it in range(1, max_iter + 1):
         ctrl = solve_lsq(q, u, knots, degree, lam)
         sp = Spline(degree, knots, ctrl)
+        # |C(u_k) - Q_k| at the parameters of the solve bounds the point's distance to the
+        # curve from above: when it is within the tolerance no projection is needed
+        dist = np.linalg.norm(sp(u) - q, axis=1)
+        err = float(dist.max())
+        if err <= tol_mm:
+            return sp, u, err, it, dist
         u = project_params(sp, q, u)
         dist = np.linalg.norm(sp(u) - q, axis=1)
         err = float(dist.max())
         if err <= tol_mm:
-            return sp, u, err, it
+            return sp, u, err, it, dist
         bad = dist > tol_mm
         spans = find_spans(knots, degree, u[bad])
         new = []

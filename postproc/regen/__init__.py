@@ -114,22 +114,32 @@ def choose_chain(cands, settings: RegenSettings, feed_mm_min: float, profile,
     raise ReposError(402, f"unknown objective {mode!r}")
 
 
-def predicted_time_s(poly: np.ndarray, feed_mm_min: float, profile) -> float:
-    """Rest-to-rest time of a polyline under the motion model (postproc.sim)."""
+def predicted_time_s(poly: np.ndarray, feed_mm_min: float, profile,
+                     before: np.ndarray | None = None, after: np.ndarray | None = None) -> float:
+    """Rest-to-rest time of a polyline under the motion model (postproc.sim); with the
+    program's moves around it (``before`` / ``after``, see :func:`auto_chain`) the time of
+    its own moves when the program runs them between those
+    (:func:`postproc.regen.timing.piece_time_s`)."""
+    if before is not None or after is not None:
+        from .timing import piece_time_s
+        return piece_time_s(poly, feed_mm_min, profile, before, after)
     from ..sim import simulate_polyline
     return float(simulate_polyline(poly, feed_mm_min, profile).total_time_s)
 
 
-def straight_bound_s(poly: np.ndarray, feed_mm_min: float, profile) -> float:
+def straight_bound_s(poly: np.ndarray, feed_mm_min: float, profile, at_speed: bool = False) -> float:
     """A lower bound of the predicted time of any polyline as long as ``poly`` between its
     ends.  Generic planners: the motion model's own time for one straight block of that
     length along the chord start -> end (no corners, one block: nothing of that length is
     faster).  LinuxCNC (half acceleration into a stop on a lone block) and profiles with
     axis limits: the kinematic bound L/F + F/A (2 sqrt(L/A) when F is not reached), A the
-    largest acceleration of the profile."""
+    largest acceleration of the profile.  ``at_speed`` (the program joins both ends at
+    speed, :func:`postproc.regen.timing.piece_time_s`): L/F."""
     length = float(np.linalg.norm(np.diff(poly, axis=0), axis=1).sum())
     if length <= 0:
         return 0.0
+    if at_speed:
+        return length / (min(feed_mm_min, profile.max_feed_mm_min) / 60.0)
     axis = profile.axis_max_accel_mm_s2
     if profile.planner == "generic" and not axis:
         d = poly[-1] - poly[0]
@@ -143,32 +153,71 @@ def straight_bound_s(poly: np.ndarray, feed_mm_min: float, profile) -> float:
 
 def auto_chain(cands, settings: RegenSettings, feed_mm_min: float, profile,
                original: np.ndarray | None = None,
-               t_original_s: float | None = None) -> tuple[list[int] | None, float]:
+               t_original_s: float | None = None,
+               end_stop: bool = True,
+               before: np.ndarray | None = None,
+               after: np.ndarray | None = None) -> tuple[list[int] | None, float]:
     """objective="auto": build every chain of :data:`AUTO_PORTFOLIO`, predict each one's time
     with the profile's motion model and return the fastest (ties -> fewer points; never
     more than AUTO_MAX_POINT_RATIO x the iso-chord points).  ``None`` when the piece's
     ``original`` polyline (its predicted time ``t_original_s`` when already known) is
-    predicted faster than all of them.  Identical chains are simulated once."""
+    predicted faster than all of them.  Identical chains are predicted once, all chains
+    of a round in one model run (:func:`postproc.regen.timing.batch_times_s`).
+
+    The winner is then improved by :func:`postproc.regen.optimal.refine_chain` (local search
+    against the same model, a budget of evaluations proportional to the piece's predicted
+    slack above :func:`straight_bound_s`).
+
+    A piece is judged rest to rest unless its neighbouring moves are given: ``before``
+    ((k, 3), ending at the piece's start) and ``after`` (starting at its end), the moves
+    the program runs before and after it (the piece is then judged as the program joins
+    it: every chain, and ``original``, is predicted between them, and the returned time
+    is that of the whole).  ``end_stop`` (the piece ends in a stop; false when ``after``
+    is given): on planners that run the block into a parabolic stop at half
+    acceleration (LinuxCNC, tp.c ``tpGetScaledAccel``) the winner's last segment is also
+    tried split once (:func:`postproc.regen.corner.tail_variants`), so that only a short
+    block decelerates at half rate."""
+    from .timing import batch_times_s, with_context
+
     min_len = feed_mm_min / 60.0 * profile.min_block_time_s
-    best = None
     chains = {}
     for mode in AUTO_PORTFOLIO[::-1]:                   # iso-chord first
         idx = fix_tail(cands, choose_chain(cands, settings, feed_mm_min, profile, mode), min_len)
         chains[mode] = idx
     n_iso = len(chains["iso-chord"])
+    max_points = int(AUTO_MAX_POINT_RATIO * n_iso)
     times: dict[tuple, float] = {}
-    for mode, idx in chains.items():
-        if len(idx) > AUTO_MAX_POINT_RATIO * n_iso:
-            continue
-        k = tuple(idx)
-        if k in times:                                  # same chain, same time, same key
-            continue
-        t = times[k] = predicted_time_s(cands.sm.p[idx], feed_mm_min, profile)
-        key = (round(t, 6), len(idx))
-        if best is None or key < best[0]:
-            best = (key, idx)
+    best = None
+
+    def judge(idxs) -> None:                            # one model run for all new chains
+        nonlocal best
+        new = list({tuple(i): i for i in idxs if len(i) <= max_points and tuple(i) not in times}.values())
+        if not new:
+            return
+        polys = [with_context(cands.sm.p[i], before, after) for i in new]
+        for idx, t in zip(new, batch_times_s(polys, feed_mm_min, profile)):
+            times[tuple(idx)] = float(t)
+            key = (round(float(t), 6), len(idx))
+            if best is None or key < best[0]:
+                best = (key, idx)
+
+    judge(list(chains.values()))                         # identical chains: judged once
+    if end_stop and after is None and profile.planner == "linuxcnc":
+        from .corner import tail_variants
+        judge(tail_variants(cands, best[1], min_len))
+    from .optimal import refine_budget, refine_chain
+    bound = straight_bound_s(with_context(cands.sm.p[best[1]], before, after), feed_mm_min, profile)
+    budget = refine_budget(best[0][0], bound)
+    if budget > 0:
+        idx, t = refine_chain(cands, best[1], feed_mm_min, profile, budget, max_points, min_len,
+                              t_idx=best[0][0], before=before, after=after)
+        if (round(t, 6), len(idx)) < best[0]:
+            best = ((round(t, 6), len(idx)), idx)
     if original is not None:
-        t0 = predicted_time_s(original, feed_mm_min, profile) if t_original_s is None else t_original_s
+        if before is not None or after is not None:
+            t0 = float(batch_times_s([with_context(original, before, after)], feed_mm_min, profile)[0])
+        else:
+            t0 = predicted_time_s(original, feed_mm_min, profile) if t_original_s is None else t_original_s
         # the input wins only when measurably faster (ties -> fewer points, as above)
         if t0 < best[0][0] * (1 - AUTO_INPUT_MARGIN) or (t0 <= best[0][0] and len(original) <= len(best[1])):
             return None, t0
@@ -341,7 +390,7 @@ def _regen_curve_block(block: Block, settings: RegenSettings, profile, stats: Re
 def process(items: Iterable[Item], settings: RegenSettings, profile,
             stats: RegenStats | None = None) -> Iterator[Item]:
     """Split, refit and regenerate every run of ``items`` (see module docstring)."""
-    from .split import split_run
+    from .split import pieces_of, regen_pieces
 
     settings.validate()
     stats = stats if stats is not None else RegenStats()
@@ -364,15 +413,5 @@ def process(items: Iterable[Item], settings: RegenSettings, profile,
             continue
         pos = it.points[-1] if len(it) else pos
         stats.runs_in += 1
-        feed = float(it.feed_mm_min or 0.0)
-        min_len = feed / 60.0 * profile.min_block_time_s
-        for piece in split_run(it, tol_mm=settings.tolerance_mm,
-                               corner_angle_deg=settings.corner_angle_deg,
-                               min_moves=settings.min_run_moves, min_len_mm=min_len,
-                               fit_tol_mm=settings.fit_tolerance_mm):
-            stats.pieces += 1
-            if piece.action != "fit":
-                stats.keep(piece.reason)
-                yield piece.run
-                continue
-            yield from _regen_piece(piece.run, settings, profile, stats)
+        for piece in pieces_of(it, settings, profile):
+            yield from regen_pieces([piece], settings, profile, stats)

@@ -9,6 +9,7 @@ curve's end are exempt from l_min when nothing else reaches it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,10 +80,10 @@ def angles_from(c: Candidates, prev: int, cur: int, offsets: np.ndarray) -> np.n
     p = c.sm.p
     a = p[cur] - p[prev]
     b = p[cur + offsets] - p[cur]
-    na = np.linalg.norm(a)
-    nb = np.linalg.norm(b, axis=1)
+    na = math.sqrt(float(a @ a))
+    nb = c.length[cur, offsets - 1]                 # |b|, already in the graph
     cosv = (b @ a) / np.maximum(na * nb, 1e-300)
-    return np.arccos(np.clip(cosv, -1.0, 1.0))
+    return np.arccos(np.minimum(np.maximum(cosv, -1.0), 1.0))
 
 
 def chain_points(c: Candidates, idx: list[int]) -> np.ndarray:

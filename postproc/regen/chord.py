@@ -130,74 +130,91 @@ def make_samples(sp: Spline, tol_mm: float, per_segment: int = 16,
 GIVE_UP = 3.0
 
 
-def _line_dist2_max(p: np.ndarray, r: np.ndarray, d: int, block: int = 1 << 21) -> np.ndarray:
-    """max over k in (r, r+d) of the squared distance of p[k] to the segment p[r] p[r+d]
-    (all k at once, rows in blocks of ``block // d``)."""
-    out = np.empty(len(r))
-    step = max(1, block // max(1, d))
-    c = np.arange(1, d)
-    for s0 in range(0, len(r), step):
-        rr = r[s0:s0 + step]
-        a = p[rr]
-        ab = p[rr + d] - a
-        den = np.einsum("ij,ij->i", ab, ab)
-        inv = np.divide(1.0, den, out=np.zeros_like(den), where=den > 0)
-        q = p[rr[:, None] + c[None, :]] - a[:, None, :]          # (n, d-1, 3)
-        t = np.clip(np.einsum("ijk,ik->ij", q, ab) * inv[:, None], 0.0, 1.0)
-        w = q - t[:, :, None] * ab[:, None, :]
-        out[s0:s0 + step] = np.einsum("ijk,ijk->ij", w, w).max(axis=1)
-    return out
+def _rel_block(p: np.ndarray, r0: int, r1: int, D: int) -> tuple[np.ndarray, np.ndarray]:
+    """``Q[i, c-1] = p[r0+i+c] - p[r0+i]`` (c = 1..D, clamped at the last sample) for rows
+    r0..r1-1, and ``QQ = |Q|^2``: every squared distance of an interior sample to a chord
+    from the same row is then a 2-D expression in them (:func:`_rows_dist2_max`)."""
+    m = len(p)
+    idx = np.minimum(np.arange(r0, r1)[:, None] + np.arange(1, D + 1)[None, :], m - 1)
+    Q = p[idx] - p[r0:r1, None, :]
+    return Q, np.einsum("ijk,ijk->ij", Q, Q)
 
 
-def _probe_dist(p: np.ndarray, r: np.ndarray, d: int) -> np.ndarray:
-    """max distance of the samples at d/4, d/2, 3d/4 after r to the segment p[r] p[r+d]:
-    a *lower* bound of the chord error (the samples lie on the curve)."""
-    ks = np.array(sorted({max(1, d // 4), d // 2, min(d - 1, (3 * d) // 4)}))
-    a = p[r]
-    ab = p[r + d] - a
-    den = np.einsum("ij,ij->i", ab, ab)
-    inv = np.divide(1.0, den, out=np.zeros_like(den), where=den > 0)
-    q = p[r[:, None] + ks[None, :]] - a[:, None, :]
-    t = np.clip(np.einsum("ijk,ik->ij", q, ab) * inv[:, None], 0.0, 1.0)
-    w = q - t[:, :, None] * ab[:, None, :]
-    return np.sqrt(np.einsum("ijk,ijk->ij", w, w).max(axis=1))
+def _rows_dist2_max(Q: np.ndarray, QQ: np.ndarray, i: np.ndarray, d: int,
+                    ks: np.ndarray | None = None, probes: np.ndarray | None = None):
+    """max over interior offsets c (1..d-1, or the offsets ``ks``) of the squared distance
+    of sample i+c to the segment from i to i+d (rows ``i`` of :func:`_rel_block`):
+    with w = Q[c], e = Q[d], t = clip(w.e / e.e, 0, 1): |w - t e|^2 = w.w - t (2 w.e - t e.e);
+    plus a rounding margin 4e-15 (w.w + e.e) so the result stays an upper bound.
+    With ``probes``: also the max over those offsets, from the same distances."""
+    if i.size and i[-1] - i[0] + 1 == i.size:          # a run of rows: views, no gather
+        rows = slice(int(i[0]), int(i[-1]) + 1)
+        e, L2 = Q[rows, d - 1], QQ[rows, d - 1]
+        w, ww = (Q[rows, :d - 1], QQ[rows, :d - 1]) if ks is None else (Q[rows][:, ks - 1],
+                                                                         QQ[rows][:, ks - 1])
+    else:
+        e, L2 = Q[i, d - 1], QQ[i, d - 1]
+        if ks is None:
+            w, ww = Q[i, :d - 1], QQ[i, :d - 1]
+        else:
+            w, ww = Q[i[:, None], ks[None, :] - 1], QQ[i[:, None], ks[None, :] - 1]
+    inv = np.divide(1.0, L2, out=np.zeros_like(L2), where=L2 > 0)
+    dots = np.einsum("ijk,ik->ij", w, e)
+    t = np.clip(dots * inv[:, None], 0.0, 1.0)
+    d2 = np.maximum(ww - t * (2.0 * dots - t * L2[:, None]) + 4e-15 * (ww + L2[:, None]), 0.0)
+    if probes is not None:
+        return d2.max(axis=1), d2[:, probes - 1].max(axis=1)
+    return d2.max(axis=1)
 
 
-def feasibility(sm: Samples, tol_mm: float, max_offset: int, give_up: float = GIVE_UP) -> np.ndarray:
+def feasibility(sm: Samples, tol_mm: float, max_offset: int, give_up: float = GIVE_UP,
+                block_rows: int = 4096) -> np.ndarray:
     """``err[i, d-1]``: upper bound of the chord error of the segment from sample i to i+d
     where that bound can be <= E, for d = 1..D, D <= max_offset trimmed to the largest
     offset reached; ``inf`` where the segment is known to be infeasible (a lower bound --
     three interior samples' distance to the chord -- already exceeds E: the full bound is
     then not computed), past the end, or once the row's error has exceeded ``give_up * E``
     (the chord error of an arc grows ~ L^2, so a farther point feasible again after that
-    is not sought)."""
+    is not sought).  Rows are scanned offset by offset in blocks of ``block_rows``
+    (independent rows; memory ~ block_rows x D)."""
     m = len(sm)
     D = max(1, min(max_offset, m - 1))
     err = np.full((m, D), np.inf)
     p, delta = sm.p, sm.delta
-    rows = np.arange(m - 1)
-    dl = np.zeros(len(rows))
     limit = give_up * tol_mm
     reached = 1
-    for d in range(1, D + 1):
-        ok = rows + d < m
-        rows, dl = rows[ok], dl[ok]
-        if rows.size == 0:
-            break
-        dl = np.maximum(dl, delta[rows + d - 1])
-        reached = d
-        if d <= 3:
-            e = np.sqrt(_line_dist2_max(p, rows, d)) + dl if d > 1 else dl.copy()
-            err[rows, d - 1] = e
-            keep = e <= limit
-        else:
-            lb = _probe_dist(p, rows, d)
-            need = lb <= tol_mm
-            keep = lb <= limit
-            if need.any():
-                rn = rows[need]
-                e = np.sqrt(_line_dist2_max(p, rn, d)) + dl[need]
-                err[rn, d - 1] = e
-                keep[need] = e <= limit
-        rows, dl = rows[keep], dl[keep]
+    for r0 in range(0, m - 1, block_rows):
+        r1 = min(m - 1, r0 + block_rows)
+        Q, QQ = _rel_block(p, r0, r1, D)
+        rows = np.arange(r0, r1)
+        dl = np.zeros(len(rows))
+        dense = True
+        for d in range(1, D + 1):
+            ok = rows + d < m
+            rows, dl = rows[ok], dl[ok]
+            if rows.size == 0:
+                break
+            dl = np.maximum(dl, delta[rows + d - 1])
+            reached = max(reached, d)
+            i = rows - r0
+            if d <= 3:
+                e = np.sqrt(_rows_dist2_max(Q, QQ, i, d)) + dl if d > 1 else dl.copy()
+                err[rows, d - 1] = e
+                keep = e <= limit
+            else:
+                ks = np.array(sorted({max(1, d // 4), d // 2, min(d - 1, (3 * d) // 4)}))
+                if dense:               # most rows need the full bound: one pass for both
+                    full, lb2 = _rows_dist2_max(Q, QQ, i, d, probes=ks)
+                    lb = np.sqrt(lb2)
+                else:
+                    lb = np.sqrt(_rows_dist2_max(Q, QQ, i, d, ks))
+                need = lb <= tol_mm
+                keep = lb <= limit
+                if need.any():
+                    rn = rows[need]
+                    e = np.sqrt(full[need] if dense else _rows_dist2_max(Q, QQ, i[need], d)) + dl[need]
+                    err[rn, d - 1] = e
+                    keep[need] = e <= limit
+                dense = 2 * int(np.count_nonzero(need)) >= need.size
+            rows, dl = rows[keep], dl[keep]
     return err[:, :reached]

@@ -135,3 +135,31 @@ def split_run(run: Run, *, tol_mm: float, corner_angle_deg: float | None = None,
         else:
             pieces.append(Piece(sr, "fit"))
     return pieces
+
+
+def pieces_of(run: Run, settings, profile) -> list[Piece]:
+    """:func:`split_run` with the settings of the regeneration stage (``RegenSettings``;
+    the shortest block is the programmed feed times ``profile.min_block_time_s``)."""
+    feed = float(run.feed_mm_min or 0.0)
+    return split_run(run, tol_mm=settings.tolerance_mm, corner_angle_deg=settings.corner_angle_deg,
+                     min_moves=settings.min_run_moves,
+                     min_len_mm=feed / 60.0 * profile.min_block_time_s,
+                     fit_tol_mm=settings.fit_tolerance_mm)
+
+
+def regen_pieces(pieces: list[Piece], settings, profile, stats=None) -> list:
+    """The items of ``pieces`` in order: "fit" pieces refit and regenerated
+    (``postproc.regen._regen_piece``), the others as they are.  Pieces are independent,
+    so a worker process can take any batch of them (``--jobs``)."""
+    from . import RegenStats, _regen_piece
+
+    stats = stats if stats is not None else RegenStats()
+    out: list = []
+    for pc in pieces:
+        stats.pieces += 1
+        if pc.action != "fit":
+            stats.keep(pc.reason)
+            out.append(pc.run)
+        else:
+            out.extend(_regen_piece(pc.run, settings, profile, stats))
+    return out
