@@ -2,7 +2,7 @@
 
 read (``postproc.parse.read_program``, streamed) -> ``postproc.runs.group_runs``
 -> [``postproc.regen.process`` when ``settings.regen.points != "original"``; with
-``jobs > 1`` its runs are spread over worker processes, :func:`parallel_regen`]
+``jobs > 1`` batches of pieces of runs go to worker processes, :func:`parallel_regen`]
 -> dialect emit -> temporary file in the target folder -> ``os.replace`` onto the
 target.  An output that fails verification is never written (RP701);
 ``out_path == "-"`` prints the verified program to stdout.
@@ -523,29 +523,43 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
     return report
 
 
-def _regen_run(run: Run, regen: RegenSettings, profile) -> list[Item]:
-    """Worker: regenerate one run (``postproc.regen.process`` on it alone)."""
-    from .regen import process
+#: moves of refit pieces per worker task of :func:`parallel_regen`
+BATCH_MOVES = 16384
+#: tasks in flight per worker (memory: about this many x BATCH_MOVES moves per job)
+IN_FLIGHT_PER_JOB = 8
+#: kept pieces longer than this stay in the main process (not worth the pickling)
+KEEP_INLINE_MOVES = 64
 
-    return list(process([run], regen, profile))
+
+def _regen_batch(pieces: list, regen: RegenSettings, profile) -> list[Item]:
+    """Worker: regenerate one batch of pieces (``postproc.regen.split.regen_pieces``)."""
+    from .regen.split import regen_pieces
+
+    return regen_pieces(pieces, regen, profile)
 
 
 def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: int
                    ) -> Iterator[Item]:
-    """``postproc.regen.process`` with its runs spread over ``jobs`` worker processes.
+    """``postproc.regen.process`` with its work spread over ``jobs`` worker processes.
 
-    ``process`` treats each run on its own (its only state across items is the
-    tool position, used by NURBS blocks, which stay in this process with that
-    position passed on a leading carrier block), so mapping it over runs gives
-    the same items in the same order.  Runs are sent without their source
-    blocks (only the points are regenerated; grouped runs have one tool vector);
-    at most ``2 * jobs`` runs are in flight, so memory stays bounded.
+    Each run is split here (``pieces_of``: cheap); consecutive pieces go to the pool in
+    batches of about ``BATCH_MOVES`` refit moves, so even a program that is one long
+    run keeps every worker busy.  Pieces are independent (each carries the neighbouring
+    moves it is judged with), so the items come back the same, in the same order, as
+    ``process`` gives them (tests/test_pipeline_jobs.py).  Refit pieces are sent
+    without their source blocks (only the points are regenerated); long kept pieces
+    stay here.  NURBS blocks are regenerated here (they need the tool position).  At
+    most ``IN_FLIGHT_PER_JOB * jobs`` batches are in flight, so memory stays bounded.
     """
     from concurrent.futures import ProcessPoolExecutor
 
     from .model import Block
     from .regen import process
+    from .regen.split import pieces_of
 
+    regen.validate()
+    if regen.dump_curves_dir:
+        Path(regen.dump_curves_dir).mkdir(parents=True, exist_ok=True)
     queue: deque = deque()                    # Future | list of items, in order
     in_flight = 0
     pos = None
@@ -559,10 +573,30 @@ def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: i
         return head.result()
 
     with ProcessPoolExecutor(max_workers=jobs) as pool:
+        def submit(batch: list) -> None:
+            nonlocal in_flight
+            queue.append(pool.submit(_regen_batch, batch, regen, profile))
+            in_flight += 1
+
         for it in items:
             if isinstance(it, Run):
-                queue.append(pool.submit(_regen_run, replace(it, blocks=None), regen, profile))
-                in_flight += 1
+                batch, n = [], 0
+                for pc in pieces_of(it, regen, profile):
+                    if pc.action != "fit" and len(pc.run) > KEEP_INLINE_MOVES:
+                        if batch:
+                            submit(batch)
+                            batch, n = [], 0
+                        queue.append([pc.run])
+                        continue
+                    if pc.action == "fit":
+                        pc = replace(pc, run=replace(pc.run, blocks=None))
+                        n += len(pc.run)
+                    batch.append(pc)
+                    if n >= BATCH_MOVES:
+                        submit(batch)
+                        batch, n = [], 0
+                if batch:
+                    submit(batch)
                 if len(it):
                     pos = it.points[-1]
             elif it.kind is Kind.CURVE and it.curve is not None:
@@ -575,7 +609,7 @@ def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: i
                 queue.append([it])
                 if it.kind is not Kind.OTHER and it.target is not None:
                     pos = np.asarray(it.target, dtype=float)
-            while queue and (in_flight > 2 * jobs or isinstance(queue[0], list)
+            while queue and (in_flight > IN_FLIGHT_PER_JOB * jobs or isinstance(queue[0], list)
                              or queue[0].done()):
                 yield from ready()
         while queue:

@@ -72,6 +72,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="corner detection angle (default: the regeneration stage's)")
     g.add_argument("--weight", type=float, default=0.5, help="objective weight w (default 0.5)")
     g.add_argument("--objective", default="auto", help="corner-aware objective (default auto)")
+    g.add_argument("--judge", choices=("context", "alone"), default="context",
+                   help="objective auto judges each piece between its neighbouring moves "
+                        "(context, default) or rest to rest (alone: faster to compute)")
     g.add_argument("--max-segment", type=_positive, default=None, metavar="MM",
                    help="longest regenerated segment")
     g.add_argument("--dump-curves", metavar="DIR", default=None,
@@ -130,7 +133,8 @@ def build_settings(args: argparse.Namespace):
                             fit_tolerance_mm=args.fit_tolerance,
                             corner_angle_deg=args.corner_angle, objective=args.objective,
                             weight=args.weight, max_segment_mm=args.max_segment,
-                            dump_curves_dir=args.dump_curves),
+                            dump_curves_dir=args.dump_curves,
+                            judge=getattr(args, "judge", "context")),
         verify=not args.no_verify,
         force=args.force,
         machine=args.machine,

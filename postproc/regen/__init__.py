@@ -41,6 +41,8 @@ AUTO_MAX_POINT_RATIO = 1.5
 #: auto keeps a piece as programmed, without refitting it, when its predicted time is within
 #: this share of the straight-line bound (:func:`straight_bound_s`): nothing can gain more
 FAST_PATH_MARGIN = 0.005
+#: the same for a piece judged between its neighbouring moves (bound L/F: tighter)
+FAST_PATH_MARGIN_CONTEXT = 0.005
 #: default per-point time penalty of the corner-speed / optimal objectives (s)
 DEFAULT_PENALTY_S = 1e-4
 #: the optimiser is O(samples x offsets^2); above this many samples a piece uses corner-speed
@@ -256,16 +258,21 @@ class Regenerated:
 def regenerate_curve(spline, settings: RegenSettings, feed_mm_min: float, profile,
                      mode: str | None = None, end_point: np.ndarray | None = None,
                      original: np.ndarray | None = None,
-                     t_original_s: float | None = None) -> Regenerated | None:
+                     t_original_s: float | None = None,
+                     before: np.ndarray | None = None,
+                     after: np.ndarray | None = None) -> Regenerated | None:
     """New CL points on ``spline`` (the regeneration of one fitted piece or curve block);
-    ``None`` when objective auto finds the ``original`` polyline fastest."""
+    ``None`` when objective auto finds the ``original`` polyline fastest.  ``before`` /
+    ``after``: the program's moves around the piece, to judge it as the program runs it
+    (:func:`auto_chain`)."""
     from .candidates import build_candidates
 
     min_len = feed_mm_min / 60.0 * profile.min_block_time_s
     cands = build_candidates(spline, settings.tolerance_mm, per_segment=settings.samples_per_segment,
                              min_len_mm=min_len, max_len_mm=settings.max_segment_mm)
     if mode is None and settings.points == "corner-aware" and resolve_objective(settings) == "auto":
-        idx, _ = auto_chain(cands, settings, feed_mm_min, profile, original, t_original_s)
+        idx, _ = auto_chain(cands, settings, feed_mm_min, profile, original, t_original_s,
+                            end_stop=after is None, before=before, after=after)
         if idx is None:
             return None
     else:
@@ -286,7 +293,11 @@ def _fit_settings(settings: RegenSettings):
 
 
 def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
-                 depth: int = 0) -> Iterator[Run]:
+                 depth: int = 0, before: np.ndarray | None = None,
+                 after: np.ndarray | None = None) -> Iterator[Run]:
+    """Refit and regenerate one piece (or keep it, with the reason in ``stats``).
+    ``before`` / ``after``: its neighbouring moves in the run (``RegenSettings.judge``
+    "context"), or None: the piece is then judged rest to rest."""
     from ..fit import dump_curve, fit_run
     from .guarantees import check_run
     from .split import sub_run
@@ -296,8 +307,10 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
     poly = run.polyline
     t_in = None
     if settings.points == "corner-aware" and resolve_objective(settings) == "auto":
-        t_in = predicted_time_s(poly, feed, profile)
-        if t_in <= straight_bound_s(poly, feed, profile) * (1 + FAST_PATH_MARGIN):
+        t_in = predicted_time_s(poly, feed, profile, before, after)
+        at_speed = before is not None and after is not None
+        margin = FAST_PATH_MARGIN_CONTEXT if at_speed else FAST_PATH_MARGIN
+        if t_in <= straight_bound_s(poly, feed, profile, at_speed=at_speed) * (1 + margin):
             stats.keep("near-bound")
             if stats.log is not None:           # analysis (bench/quality.py): its curve too
                 try:
@@ -315,7 +328,7 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
             al = turning_angles(run.polyline)
             lo, hi = settings.min_run_moves, n - settings.min_run_moves
             k = lo + int(np.argmax(al[lo - 1:hi])) if hi > lo else n // 2
-            for a, b in ((0, k), (k, n)):
+            for a, b in ((0, k), (k, n)):     # the halves are judged rest to rest
                 yield from _regen_piece(sub_run(run, a, b), settings, profile, stats, depth + 1)
             return
         stats.keep("fit-failed")
@@ -323,7 +336,8 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
         yield run
         return
     reg = regenerate_curve(fit.spline, settings, feed, profile, end_point=poly[-1], original=poly,
-                           t_original_s=t_in)
+                           t_original_s=None if before is not None or after is not None else t_in,
+                           before=before, after=after)
     if reg is None:
         stats.keep("input-fastest")
         if stats.log is not None:

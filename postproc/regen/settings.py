@@ -7,6 +7,7 @@ from dataclasses import dataclass
 POINTS_MODES = ("original", "iso-chord", "corner-aware")
 #: corner-aware objectives (postproc.regen.corner / postproc.regen.optimal); "auto" = measured best
 OBJECTIVES = ("auto", "paper", "angle-cap", "corner-speed", "optimal")
+JUDGE_MODES = ("context", "alone")
 
 
 @dataclass(frozen=True)
@@ -32,6 +33,9 @@ class RegenSettings:
     samples_per_segment: int = 16       # candidate density: samples per iso-chord segment
     min_run_moves: int = 4              # shorter pieces pass through unchanged
     keep_curves: bool = True            # attach the fitted geomdl curve to regenerated runs
+    #: objective auto judges a piece "alone" (rest to rest) or in "context" (between the
+    #: neighbouring moves of its run, as the program runs it; --judge)
+    judge: str = "context"
 
     def validate(self) -> "RegenSettings":
         """Raise RP402 on an impossible combination."""
@@ -53,6 +57,8 @@ class RegenSettings:
             raise ReposError(402, "--corner-angle must be in (0, 180]")
         if self.point_penalty_s is not None and self.point_penalty_s < 0:
             raise ReposError(402, "point penalty must be >= 0")
+        if self.judge not in JUDGE_MODES:
+            raise ReposError(402, f"unknown --judge {self.judge!r}", hint="use " + "|".join(JUDGE_MODES))
         if not 4 <= self.samples_per_segment <= 64:
             raise ReposError(402, "samples_per_segment must be in [4, 64]")
         return self

@@ -40,11 +40,33 @@ ROUND_SLACK = 1.5
 MIN_MOVES = 4
 
 
+#: vertices of the neighbouring moves a piece is judged with (``RegenSettings.judge``)
+CONTEXT_VERTICES = 6
+
+
 @dataclass(frozen=True)
 class Piece:
     run: Run
     action: str          # "fit" or "keep"
     reason: str = ""     # why a piece is kept: short | straight | 5-axis | corner-free
+    #: the run's moves around the piece: the last vertices before it, ending at its
+    #: start, and the first after it, starting at its end (None at a run end)
+    before: np.ndarray | None = None
+    after: np.ndarray | None = None
+
+
+def with_neighbours(pieces: list[Piece], poly: np.ndarray, k: int = CONTEXT_VERTICES) -> list[Piece]:
+    """``pieces`` (of the run whose polyline is ``poly``) with up to ``k`` input vertices of
+    the neighbouring moves on each side; pieces cover the run in order."""
+    from dataclasses import replace
+
+    out, a, n = [], 0, len(poly) - 1
+    for pc in pieces:
+        b = a + len(pc.run)
+        out.append(replace(pc, before=poly[max(0, a - k):a + 1].copy() if a > 0 else None,
+                           after=poly[b:b + k + 1].copy() if b < n else None))
+        a = b
+    return out
 
 
 def sub_run(run: Run, a: int, b: int) -> Run:
@@ -139,12 +161,16 @@ def split_run(run: Run, *, tol_mm: float, corner_angle_deg: float | None = None,
 
 def pieces_of(run: Run, settings, profile) -> list[Piece]:
     """:func:`split_run` with the settings of the regeneration stage (``RegenSettings``;
-    the shortest block is the programmed feed times ``profile.min_block_time_s``)."""
+    the shortest block is the programmed feed times ``profile.min_block_time_s``); with
+    ``judge="context"`` each piece carries its neighbouring moves (:func:`with_neighbours`)."""
     feed = float(run.feed_mm_min or 0.0)
-    return split_run(run, tol_mm=settings.tolerance_mm, corner_angle_deg=settings.corner_angle_deg,
-                     min_moves=settings.min_run_moves,
-                     min_len_mm=feed / 60.0 * profile.min_block_time_s,
-                     fit_tol_mm=settings.fit_tolerance_mm)
+    pieces = split_run(run, tol_mm=settings.tolerance_mm, corner_angle_deg=settings.corner_angle_deg,
+                       min_moves=settings.min_run_moves,
+                       min_len_mm=feed / 60.0 * profile.min_block_time_s,
+                       fit_tol_mm=settings.fit_tolerance_mm)
+    if getattr(settings, "judge", "alone") == "context" and len(pieces) > 1:
+        pieces = with_neighbours(pieces, run.polyline)
+    return pieces
 
 
 def regen_pieces(pieces: list[Piece], settings, profile, stats=None) -> list:
@@ -161,5 +187,6 @@ def regen_pieces(pieces: list[Piece], settings, profile, stats=None) -> list:
             stats.keep(pc.reason)
             out.append(pc.run)
         else:
-            out.extend(_regen_piece(pc.run, settings, profile, stats))
+            out.extend(_regen_piece(pc.run, settings, profile, stats,
+                                    before=pc.before, after=pc.after))
     return out

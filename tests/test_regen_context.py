@@ -1,0 +1,59 @@
+"""Judging a piece between its neighbouring moves (``RegenSettings.judge``, ``--judge``).
+
+``pieces_of`` gives each piece of a run the run's input vertices around it; the
+piece is then judged as the program runs it (``auto_chain(before=, after=)``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from postproc.errors import ReposError
+from postproc.model import Kind, Modal, Run
+from postproc.regen import RegenSettings
+from postproc.regen.split import CONTEXT_VERTICES, pieces_of
+from postproc.sim import load_profile
+
+
+def _run(n_rows: int = 3) -> Run:
+    """Smooth rows joined by sharp 90 degree kinks: several pieces."""
+    pts = []
+    for row in range(n_rows):
+        xs = np.linspace(0.0, 40.0, 161)
+        xs = xs if row % 2 == 0 else xs[::-1]
+        pts += [(x, row * 3.0 + 0.5 * math.sin(x / 5.0), 0.0) for x in xs]
+    pts = np.array(pts[1:])
+    return Run(start=np.array([0.0, 0.0, 0.0]), points=pts, lines=np.arange(1, len(pts) + 1),
+               modal=Modal(feed_mm_min=6000.0), blocks=None)
+
+
+def test_judge_setting_is_validated():
+    with pytest.raises(ReposError) as e:
+        RegenSettings(points="corner-aware", judge="sometimes").validate()
+    assert e.value.code == 402
+    assert RegenSettings().judge == "context"
+
+
+def test_pieces_carry_their_neighbouring_moves():
+    run = _run()
+    poly = run.polyline
+    prof = load_profile("fanuc-aicc")
+    ctx = pieces_of(run, RegenSettings(points="corner-aware", judge="context"), prof)
+    alone = pieces_of(run, RegenSettings(points="corner-aware", judge="alone"), prof)
+    assert len(ctx) == len(alone) >= 3
+    assert all(p.before is None and p.after is None for p in alone)
+    assert ctx[0].before is None and ctx[-1].after is None
+    a = 0
+    for pc, pa in zip(ctx, alone):
+        np.testing.assert_array_equal(pc.run.points, pa.run.points)
+        b = a + len(pc.run)
+        if pc.before is not None:
+            np.testing.assert_array_equal(pc.before[-1], pc.run.polyline[0])   # ends at its start
+            np.testing.assert_array_equal(pc.before, poly[max(0, a - CONTEXT_VERTICES):a + 1])
+        if pc.after is not None:
+            np.testing.assert_array_equal(pc.after[0], pc.run.polyline[-1])    # starts at its end
+            np.testing.assert_array_equal(pc.after, poly[b:b + CONTEXT_VERTICES + 1])
+        a = b
+    assert a == len(run)
