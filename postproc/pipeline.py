@@ -523,12 +523,8 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
     return report
 
 
-#: moves of refit pieces per worker task of :func:`parallel_regen`
-BATCH_MOVES = 16384
-#: tasks in flight per worker (memory: about this many x BATCH_MOVES moves per job)
+#: tasks in flight per worker (memory: about this many x GROUP_MOVES moves per job)
 IN_FLIGHT_PER_JOB = 8
-#: kept pieces longer than this stay in the main process (not worth the pickling)
-KEEP_INLINE_MOVES = 64
 
 
 def _regen_batch(pieces: list, regen: RegenSettings, profile) -> list[Item]:
@@ -542,9 +538,10 @@ def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: i
                    ) -> Iterator[Item]:
     """``postproc.regen.process`` with its work spread over ``jobs`` worker processes.
 
-    Each run is split here (``pieces_of``: cheap); consecutive pieces go to the pool in
-    batches of about ``BATCH_MOVES`` refit moves, so even a program that is one long
-    run keeps every worker busy.  Pieces are independent (each carries the neighbouring
+    Each run is split here (``pieces_of``: cheap); its groups of consecutive pieces
+    (``postproc.regen.portfolio.batches``: about ``GROUP_MOVES`` refit moves, the same
+    groups ``process`` makes) go to the pool, so even a program that is one long run
+    keeps every worker busy.  Pieces are independent (each carries the neighbouring
     moves it is judged with), so the items come back the same, in the same order, as
     ``process`` gives them (tests/test_pipeline_jobs.py).  Refit pieces are sent
     without their source blocks (only the points are regenerated); long kept pieces
@@ -554,7 +551,8 @@ def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: i
     from concurrent.futures import ProcessPoolExecutor
 
     from .model import Block
-    from .regen import process
+    from .regen import GROUP_MOVES, KEEP_INLINE_MOVES, process
+    from .regen.portfolio import batches
     from .regen.split import pieces_of
 
     regen.validate()
@@ -580,23 +578,13 @@ def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: i
 
         for it in items:
             if isinstance(it, Run):
-                batch, n = [], 0
-                for pc in pieces_of(it, regen, profile):
-                    if pc.action != "fit" and len(pc.run) > KEEP_INLINE_MOVES:
-                        if batch:
-                            submit(batch)
-                            batch, n = [], 0
-                        queue.append([pc.run])
+                for group in batches(pieces_of(it, regen, profile), GROUP_MOVES, KEEP_INLINE_MOVES):
+                    if len(group) == 1 and group[0].action != "fit" \
+                            and len(group[0].run) > KEEP_INLINE_MOVES:
+                        queue.append([group[0].run])       # long kept piece: stays here
                         continue
-                    if pc.action == "fit":
-                        pc = replace(pc, run=replace(pc.run, blocks=None))
-                        n += len(pc.run)
-                    batch.append(pc)
-                    if n >= BATCH_MOVES:
-                        submit(batch)
-                        batch, n = [], 0
-                if batch:
-                    submit(batch)
+                    submit([replace(pc, run=replace(pc.run, blocks=None)) if pc.action == "fit"
+                            else pc for pc in group])      # workers need the points only
                 if len(it):
                     pos = it.points[-1]
             elif it.kind is Kind.CURVE and it.curve is not None:

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from postproc import pipeline
+from postproc import regen
 from postproc.pipeline import PostSettings, post_file
 from postproc.regen import RegenSettings
 
@@ -32,8 +32,8 @@ def _program(path):
 @pytest.mark.parametrize("points,judge", [("corner-aware", "context"), ("corner-aware", "alone"),
                                           ("iso-chord", "context")])
 def test_jobs_give_the_same_output(tmp_path, monkeypatch, points, judge):
-    monkeypatch.setattr(pipeline, "BATCH_MOVES", 100)
-    monkeypatch.setattr(pipeline, "KEEP_INLINE_MOVES", 2)
+    monkeypatch.setattr(regen, "GROUP_MOVES", 100)
+    monkeypatch.setattr(regen, "KEEP_INLINE_MOVES", 2)
     src = tmp_path / "in.nc"
     _program(src)
     texts = []

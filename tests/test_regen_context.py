@@ -57,3 +57,52 @@ def test_pieces_carry_their_neighbouring_moves():
             np.testing.assert_array_equal(pc.after, poly[b:b + CONTEXT_VERTICES + 1])
         a = b
     assert a == len(run)
+
+
+def _line_run(pts) -> Run:
+    pts = np.asarray(pts, float)
+    return Run(start=pts[0], points=pts[1:], lines=np.arange(1, len(pts)),
+               modal=Modal(feed_mm_min=12000.0), blocks=None)
+
+
+def test_group_choice_takes_a_faster_alternative_and_checks_it():
+    from postproc.regen.portfolio import GROUP_ALTERNATIVES, Offer, choose
+
+    prof = load_profile("fanuc-aicc")
+    # a zig-zag (slow: sharp corners) and the straight line between its ends (fast)
+    zig = np.array([[x, 0.3 * (k % 2), 0.0] for k, x in enumerate(np.linspace(0, 30, 31))])
+    zig[-1, 1] = 0.0
+    straight = np.array([zig[0], zig[-1]])
+    own = _line_run(zig)
+    accepted = []
+
+    def accept(mode):
+        accepted.append(mode)
+        return _line_run(straight) if mode == "iso-chord" else None
+
+    offer = Offer({m: (straight if m == "iso-chord" else zig) for m in GROUP_ALTERNATIVES}, accept)
+    out = choose([[own]], [offer], [zig], 12000.0, prof)
+    assert accepted == ["iso-chord"] and len(out) == 1
+    np.testing.assert_array_equal(out[0].polyline, straight)
+    # the same offer, but its check fails: the per-piece choice stays
+    offer2 = Offer(offer.alts, lambda mode: None)
+    out2 = choose([[own]], [offer2], [zig], 12000.0, prof)
+    assert out2 == [own]
+    # the per-piece choice already the fastest: kept, nothing checked
+    fast = _line_run(straight)
+    accepted.clear()
+    offer3 = Offer({m: zig for m in GROUP_ALTERNATIVES}, accept)
+    assert choose([[fast]], [offer3], [zig], 12000.0, prof) == [fast] and not accepted
+
+
+def test_no_fast_path_refits_every_piece():
+    from postproc.regen import RegenStats, process
+
+    prof = load_profile("fanuc-aicc")
+    run = _run()
+    kept = {}
+    for fast in (True, False):
+        st = RegenStats()
+        list(process([run], RegenSettings(points="corner-aware", fast_path=fast), prof, st))
+        kept[fast] = dict(st.kept)
+    assert kept[True].get("near-bound", 0) > 0 and "near-bound" not in kept[False], kept

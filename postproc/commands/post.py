@@ -75,6 +75,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--judge", choices=("context", "alone"), default="context",
                    help="objective auto judges each piece between its neighbouring moves "
                         "(context, default) or rest to rest (alone: faster to compute)")
+    g.add_argument("--no-fast-path", dest="fast_path", action="store_false", default=True,
+                   help="refit every piece, also those predicted within 0.5%% of the "
+                        "straight-line bound (slower to post)")
     g.add_argument("--max-segment", type=_positive, default=None, metavar="MM",
                    help="longest regenerated segment")
     g.add_argument("--dump-curves", metavar="DIR", default=None,
@@ -134,7 +137,8 @@ def build_settings(args: argparse.Namespace):
                             corner_angle_deg=args.corner_angle, objective=args.objective,
                             weight=args.weight, max_segment_mm=args.max_segment,
                             dump_curves_dir=args.dump_curves,
-                            judge=getattr(args, "judge", "context")),
+                            judge=getattr(args, "judge", "context"),
+                            fast_path=getattr(args, "fast_path", True)),
         verify=not args.no_verify,
         force=args.force,
         machine=args.machine,

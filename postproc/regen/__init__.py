@@ -43,6 +43,10 @@ AUTO_MAX_POINT_RATIO = 1.5
 FAST_PATH_MARGIN = 0.005
 #: the same for a piece judged between its neighbouring moves (bound L/F: tighter)
 FAST_PATH_MARGIN_CONTEXT = 0.005
+#: refit moves per group of pieces (the unit of the group choice, postproc.regen.portfolio,
+#: and of --jobs); kept pieces longer than KEEP_INLINE_MOVES are groups of their own
+GROUP_MOVES = 16384
+KEEP_INLINE_MOVES = 64
 #: default per-point time penalty of the corner-speed / optimal objectives (s)
 DEFAULT_PENALTY_S = 1e-4
 #: the optimiser is O(samples x offsets^2); above this many samples a piece uses corner-speed
@@ -125,8 +129,8 @@ def predicted_time_s(poly: np.ndarray, feed_mm_min: float, profile,
     if before is not None or after is not None:
         from .timing import piece_time_s
         return piece_time_s(poly, feed_mm_min, profile, before, after)
-    from ..sim import simulate_polyline
-    return float(simulate_polyline(poly, feed_mm_min, profile).total_time_s)
+    from ..sim import polyline_time_s       # = simulate_polyline(...).total_time_s, lean
+    return polyline_time_s(poly, feed_mm_min, profile)
 
 
 def straight_bound_s(poly: np.ndarray, feed_mm_min: float, profile, at_speed: bool = False) -> float:
@@ -249,10 +253,12 @@ def fix_tail(cands, idx: list[int], min_len_mm: float) -> list[int]:
 
 @dataclass
 class Regenerated:
-    points: np.ndarray      # (n, 3) new targets (start excluded)
-    u: np.ndarray           # curve parameters of the polyline (start included)
-    idx: list[int]
+    points: np.ndarray | None   # (n, 3) new targets (start excluded); None: input fastest
+    u: np.ndarray | None        # curve parameters of the polyline (start included)
+    idx: list[int] | None
     cands: object
+    #: mode -> (polyline with start, curve parameters) of each requested alternative chain
+    alts: dict = field(default_factory=dict)
 
 
 def regenerate_curve(spline, settings: RegenSettings, feed_mm_min: float, profile,
@@ -260,11 +266,14 @@ def regenerate_curve(spline, settings: RegenSettings, feed_mm_min: float, profil
                      original: np.ndarray | None = None,
                      t_original_s: float | None = None,
                      before: np.ndarray | None = None,
-                     after: np.ndarray | None = None) -> Regenerated | None:
+                     after: np.ndarray | None = None,
+                     alternatives: tuple[str, ...] = ()) -> Regenerated | None:
     """New CL points on ``spline`` (the regeneration of one fitted piece or curve block);
-    ``None`` when objective auto finds the ``original`` polyline fastest.  ``before`` /
-    ``after``: the program's moves around the piece, to judge it as the program runs it
-    (:func:`auto_chain`)."""
+    ``None`` when objective auto finds the ``original`` polyline fastest (with
+    ``alternatives``: a Regenerated whose ``points`` is None).  ``before`` / ``after``:
+    the program's moves around the piece, to judge it as the program runs it
+    (:func:`auto_chain`).  ``alternatives``: modes of :func:`choose_chain` whose chains
+    are also returned (``Regenerated.alts``, for :mod:`.portfolio`)."""
     from .candidates import build_candidates
 
     min_len = feed_mm_min / 60.0 * profile.min_block_time_s
@@ -273,15 +282,26 @@ def regenerate_curve(spline, settings: RegenSettings, feed_mm_min: float, profil
     if mode is None and settings.points == "corner-aware" and resolve_objective(settings) == "auto":
         idx, _ = auto_chain(cands, settings, feed_mm_min, profile, original, t_original_s,
                             end_stop=after is None, before=before, after=after)
-        if idx is None:
+        if idx is None and not alternatives:
             return None
     else:
         idx = choose_chain(cands, settings, feed_mm_min, profile, mode)
         idx = fix_tail(cands, idx, min_len)
-    pts = cands.sm.p[idx].copy()
-    if end_point is not None:
-        pts[-1] = end_point
-    return Regenerated(pts[1:], cands.sm.u[idx], idx, cands)
+
+    def chain(ix):
+        pts = cands.sm.p[ix].copy()
+        if end_point is not None:
+            pts[-1] = end_point
+        return pts, cands.sm.u[ix]
+
+    alts = {}
+    for alt in alternatives:
+        alts[alt] = chain(fix_tail(cands, choose_chain(cands, settings, feed_mm_min, profile, alt),
+                                   min_len))
+    if idx is None:
+        return Regenerated(None, None, None, cands, alts)
+    pts, u = chain(idx)
+    return Regenerated(pts[1:], u, idx, cands, alts)
 
 
 def _fit_settings(settings: RegenSettings):
@@ -294,10 +314,11 @@ def _fit_settings(settings: RegenSettings):
 
 def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
                  depth: int = 0, before: np.ndarray | None = None,
-                 after: np.ndarray | None = None) -> Iterator[Run]:
+                 after: np.ndarray | None = None, offers: list | None = None) -> Iterator[Run]:
     """Refit and regenerate one piece (or keep it, with the reason in ``stats``).
     ``before`` / ``after``: its neighbouring moves in the run (``RegenSettings.judge``
-    "context"), or None: the piece is then judged rest to rest."""
+    "context"), or None: the piece is then judged rest to rest.  ``offers`` (objective
+    auto): the piece's :class:`~postproc.regen.portfolio.Offer` is appended to it."""
     from ..fit import dump_curve, fit_run
     from .guarantees import check_run
     from .split import sub_run
@@ -310,7 +331,8 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
         t_in = predicted_time_s(poly, feed, profile, before, after)
         at_speed = before is not None and after is not None
         margin = FAST_PATH_MARGIN_CONTEXT if at_speed else FAST_PATH_MARGIN
-        if t_in <= straight_bound_s(poly, feed, profile, at_speed=at_speed) * (1 + margin):
+        if settings.fast_path and \
+                t_in <= straight_bound_s(poly, feed, profile, at_speed=at_speed) * (1 + margin):
             stats.keep("near-bound")
             if stats.log is not None:           # analysis (bench/quality.py): its curve too
                 try:
@@ -335,9 +357,29 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
         stats.failures.append(err.format().splitlines()[0])
         yield run
         return
+    from .portfolio import GROUP_ALTERNATIVES, Offer
+
+    alternatives = GROUP_ALTERNATIVES if offers is not None and t_in is not None else ()
     reg = regenerate_curve(fit.spline, settings, feed, profile, end_point=poly[-1], original=poly,
                            t_original_s=None if before is not None or after is not None else t_in,
-                           before=before, after=after)
+                           before=before, after=after, alternatives=alternatives)
+    min_len = feed / 60.0 * profile.min_block_time_s
+    curve = fit.curve if settings.keep_curves else None
+    if reg is not None and reg.alts:
+        alts = {m: p for m, (p, _u) in reg.alts.items()}
+
+        def accept(mode: str, _alts=reg.alts):
+            if mode == "input":
+                return run
+            out_m, u_m = _alts[mode]
+            c = check_run(fit.spline, u_m, out_m, fit.params, poly, tol_mm=settings.tolerance_mm,
+                          fit_tol_mm=settings.fit_tolerance_mm, min_len_mm=min_len,
+                          max_len_mm=settings.max_segment_mm)
+            return run.with_points(out_m[1:], curve=curve, origin=settings.points) if c.ok else None
+
+        offers.append(Offer(alts, accept))
+    if reg is not None and reg.points is None:
+        reg = None
     if reg is None:
         stats.keep("input-fastest")
         if stats.log is not None:
@@ -345,7 +387,6 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
         yield run
         return
     out = np.vstack([poly[:1], reg.points])
-    min_len = feed / 60.0 * profile.min_block_time_s
     chk = check_run(fit.spline, reg.u, out, fit.params, poly, tol_mm=settings.tolerance_mm,
                     fit_tol_mm=settings.fit_tolerance_mm, min_len_mm=min_len,
                     max_len_mm=settings.max_segment_mm)
@@ -363,7 +404,6 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
         dump_curve(fit.spline, settings.dump_curves_dir, f"run_{int(run.lines[0]):07d}_{stats.runs_refit:05d}")
     if stats.log is not None:
         stats.log.append((poly, fit.spline, out, feed))
-    curve = fit.curve if settings.keep_curves else None
     yield run.with_points(reg.points, curve=curve, origin=settings.points)
 
 
@@ -404,6 +444,7 @@ def _regen_curve_block(block: Block, settings: RegenSettings, profile, stats: Re
 def process(items: Iterable[Item], settings: RegenSettings, profile,
             stats: RegenStats | None = None) -> Iterator[Item]:
     """Split, refit and regenerate every run of ``items`` (see module docstring)."""
+    from .portfolio import batches
     from .split import pieces_of, regen_pieces
 
     settings.validate()
@@ -427,5 +468,5 @@ def process(items: Iterable[Item], settings: RegenSettings, profile,
             continue
         pos = it.points[-1] if len(it) else pos
         stats.runs_in += 1
-        for piece in pieces_of(it, settings, profile):
-            yield from regen_pieces([piece], settings, profile, stats)
+        for group in batches(pieces_of(it, settings, profile), GROUP_MOVES, KEEP_INLINE_MOVES):
+            yield from regen_pieces(group, settings, profile, stats)

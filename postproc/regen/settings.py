@@ -36,6 +36,10 @@ class RegenSettings:
     #: objective auto judges a piece "alone" (rest to rest) or in "context" (between the
     #: neighbouring moves of its run, as the program runs it; --judge)
     judge: str = "context"
+    #: objective auto keeps a piece as programmed, without refitting it, when it is
+    #: predicted within 0.5 % of the straight-line bound (--no-fast-path: refit every
+    #: piece; slower, and on short-piece rasters a little faster to run)
+    fast_path: bool = True
 
     def validate(self) -> "RegenSettings":
         """Raise RP402 on an impossible combination."""

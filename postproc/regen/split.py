@@ -174,19 +174,29 @@ def pieces_of(run: Run, settings, profile) -> list[Piece]:
 
 
 def regen_pieces(pieces: list[Piece], settings, profile, stats=None) -> list:
-    """The items of ``pieces`` in order: "fit" pieces refit and regenerated
-    (``postproc.regen._regen_piece``), the others as they are.  Pieces are independent,
-    so a worker process can take any batch of them (``--jobs``)."""
-    from . import RegenStats, _regen_piece
+    """The items of ``pieces`` (consecutive pieces of one run) in order: "fit" pieces
+    refit and regenerated (``postproc.regen._regen_piece``), the others as they are;
+    with objective auto, the group choice of :mod:`postproc.regen.portfolio` over them.
+    Groups are independent, so a worker process can take any of them (``--jobs``)."""
+    from . import RegenStats, _regen_piece, resolve_objective
+    from .portfolio import choose
 
     stats = stats if stats is not None else RegenStats()
-    out: list = []
+    group = settings.points == "corner-aware" and resolve_objective(settings) == "auto"
+    items: list[list] = []
+    offers: list = []
     for pc in pieces:
         stats.pieces += 1
         if pc.action != "fit":
             stats.keep(pc.reason)
-            out.append(pc.run)
-        else:
-            out.extend(_regen_piece(pc.run, settings, profile, stats,
-                                    before=pc.before, after=pc.after))
-    return out
+            items.append([pc.run])
+            offers.append(None)
+            continue
+        got: list | None = [] if group else None
+        items.append(list(_regen_piece(pc.run, settings, profile, stats,
+                                       before=pc.before, after=pc.after, offers=got)))
+        offers.append(got[0] if got else None)
+    if not group or not any(o is not None for o in offers):
+        return [r for its in items for r in its]
+    feed = float(pieces[0].run.feed_mm_min or 0.0)
+    return choose(items, offers, [pc.run.polyline for pc in pieces], feed, profile)

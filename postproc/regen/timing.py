@@ -163,13 +163,16 @@ def piece_time_s(poly: np.ndarray, feed_mm_min: float, profile, before: np.ndarr
     ``before`` and ``after`` (:func:`with_context`; none: rest to rest, the time of
     ``simulate_polyline``).  Segments the naive-CAM merge joins across the piece's ends
     count for the part they start in."""
-    from ..sim import simulate_path
+    from ..sim import polyline_segment_times_s, simulate_path
 
     q = with_context(poly, before, after)
     lead = len(before) - 1 if before is not None and len(before) > 1 else 0
     owner = np.zeros(len(q) - 1, np.int64)
     owner[lead:lead + len(poly) - 1] = 1
     owner[lead + len(poly) - 1:] = 2
+    if len(q) > 1 and feed_mm_min > 0 and np.isfinite(q).all():   # the lean polyline path
+        dur, line = polyline_segment_times_s(q, feed_mm_min, profile, owner)
+        return float(dur[line == 1].sum())
     stop = np.zeros(len(q) - 1, bool)
     stop[:1] = True
     sim = simulate_path(_line_path(q[:-1], q[1:], owner, stop, feed_mm_min), profile)

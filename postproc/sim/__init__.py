@@ -17,11 +17,13 @@ from typing import Iterable
 import numpy as np
 
 from . import lookahead, scurve
-from .path import RAPID, Path, from_items, polyline
+import math
+
+from .path import RAPID, Path, from_items, polyline, polyline_segments
 from .profile import MachineProfile
 
 __all__ = ["MachineProfile", "SimResult", "simulate", "simulate_path", "simulate_polyline",
-           "load_profile"]
+           "polyline_time_s", "load_profile"]
 
 
 def load_profile(spec: str, overrides=()):
@@ -121,3 +123,98 @@ def simulate(items: Iterable, profile: MachineProfile) -> SimResult:
 def simulate_polyline(points, feed_mm_min: float, profile: MachineProfile) -> SimResult:
     """Fast entry: straight feed moves through ``points`` ((n + 1, 3) mm), rest at both ends."""
     return simulate_path(polyline(np.asarray(points, float), feed_mm_min / 60.0), profile)
+
+
+def polyline_time_s(points, feed_mm_min: float, profile: MachineProfile) -> float:
+    """``simulate_polyline(points, feed_mm_min, profile).total_time_s`` at a fraction of the
+    cost (the per-piece judging of :mod:`postproc.regen`): the same model, specialised to
+    one polyline -- no general :class:`Path`, the look-ahead of
+    :func:`postproc.sim.lookahead.plan_polyline`, trapezoids with ``j = inf`` written out,
+    and one straight block in plain floats (:func:`_line_time_s`).  Equal to the general
+    path within 1e-12 relative (tests/test_sim_fast.py)."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3 or not np.isfinite(pts).all() or \
+            not (feed_mm_min > 0 and math.isfinite(feed_mm_min)):
+        return float(simulate_polyline(pts, feed_mm_min, profile).total_time_s)
+    if pts.shape[0] < 2:
+        return 0.0
+    dur_f, _ = polyline_segment_times_s(pts, feed_mm_min, profile)
+    if dur_f.shape[0] == 0:
+        return 0.0
+    if dur_f.shape[0] == 1:
+        return float(dur_f[0]) + profile.stop_overhead_s + 0.0
+    return float(dur_f.sum() + profile.stop_overhead_s + 0.0)
+
+
+def polyline_segment_times_s(pts: np.ndarray, feed_mm_min: float, profile: MachineProfile,
+                             line: np.ndarray | None = None):
+    """``(seg_time_s, line)`` of ``simulate_path`` on the polyline through finite ``pts``
+    ((n + 1, 3), feed ``feed_mm_min`` > 0, the control at rest at both ends): the lean path
+    of :func:`polyline_time_s`.  ``line`` (per move of ``pts``, default zeros) is carried
+    as ``Path.line`` is (zero-length moves dropped, naive-CAM chains keep their first)."""
+    feed = feed_mm_min / 60.0
+    if profile.naivecam and pts.shape[0] > 2:
+        from .naivecam import merge
+        from .path import _finite_polyline
+        path = merge(_finite_polyline(pts, feed, True, line), profile.corner_tolerance_mm)
+        length, t_in, t_out, line = path.length, path.t_in, path.t_out, path.line
+    else:
+        _, _, length, t_in, line = polyline_segments(pts, line)
+        t_out = t_in
+    n = length.shape[0]
+    if n <= 1:
+        if n == 0:
+            return np.zeros(0), line
+        return np.array([_line_time_s(float(length[0]), t_in[0], feed, profile)]), line
+    vmax, accel, v, blend = lookahead.plan_polyline(length, t_in, t_out, feed, profile)
+    # scurve.plan with j = inf (the trapezoids; phases t1 = 0, t2 = dv / a)
+    v0, v1 = v[:-1], v[1:]
+    vp = scurve.peak_speed(v0, v1, np.maximum(vmax, 0.0), length, accel)
+    ta2 = np.maximum(vp - v0, 0.0) / accel
+    td2 = np.maximum(vp - v1, 0.0) / accel
+    s_a = 0.5 * (v0 + vp) * ta2
+    s_d = 0.5 * (vp + v1) * td2
+    tc = np.maximum(length - s_a - s_d, 0.0) / np.where(vp > 0, vp, np.inf)
+    dur_f = ta2 + tc + td2
+    tj = jerk_time_s(profile)
+    if tj > 0:
+        dur_f += scurve.phase_jerk_extra_s(vp, vp - v0, vp - v1, tc, accel, profile.max_jerk_mm_s3)
+    if profile.blend_overhead_s > 0:
+        f = min(feed, profile.max_feed_mm_s)
+        dip = np.clip(1.0 - v[1:-1] / f, 0.0, 1.0)
+        dur_f[:-1] += (profile.blend_overhead_s * lookahead._blended(length, blend, v)
+                       * dip ** profile.blend_overhead_exponent)
+    if tj > 0:
+        r2r = (v0 == 0) & (v1 == 0)
+        if r2r.any():
+            dur_f[r2r] = scurve.rest_to_rest_time(length[r2r], vmax[r2r], accel[r2r],
+                                                  profile.max_jerk_mm_s3)
+    return dur_f, line
+
+
+def _line_time_s(length: float, u, feed_mm_s: float, profile: MachineProfile) -> float:
+    """Motion time of one straight block of ``length`` along unit ``u`` from rest to rest
+    (the n = 1 case of :func:`polyline_time_s`, plain floats, the same formulas)."""
+    vmax = min(feed_mm_s, profile.max_feed_mm_s)
+    if profile.min_block_time_s > 0:
+        vmax = min(vmax, length / profile.min_block_time_s)
+    a = profile.max_accel_mm_s2
+    if profile.planner == "linuxcnc" or profile.axis_max_accel_mm_s2 is not None:
+        ax = profile.axis_max_accel_mm_s2 or (profile.max_accel_mm_s2,) * 3
+        m = max(abs(float(u[0])) / ax[0], abs(float(u[1])) / ax[1], abs(float(u[2])) / ax[2])
+        a = 1.0 / m if m > 0 else profile.max_accel_mm_s2
+        if profile.planner != "linuxcnc":
+            a = min(a, profile.max_accel_mm_s2)
+        else:                    # into a parabolic stop at half acceleration, no blend share
+            a = a * 1.0 * 0.5
+    if jerk_time_s(profile) > 0:
+        t = scurve.rest_to_rest_time_1(length, vmax, a, profile.max_jerk_mm_s3)
+    else:
+        vc = max(vmax, 0.0)
+        vp = max(math.sqrt(max(min(vc * vc, 0.5 * (2 * a * length + 0.0 + 0.0)), 0.0)), 0.0)
+        ta2 = vp / a
+        s_a = 0.5 * vp * ta2
+        tc = max(length - s_a - s_a, 0.0) / vp if vp > 0 else 0.0
+        t = ta2 + tc + ta2
+    return t
+

@@ -21,13 +21,14 @@ after planning (FIR filter, :mod:`postproc.sim.scurve`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .path import ARC, RAPID, Path
 from .profile import MachineProfile
-from .transitions import blend_distance_mm, corner_speed_mm_s
+from .transitions import blend_distance_mm, corner_speed_and_blend, corner_speed_mm_s
 
 
 @dataclass(frozen=True)
@@ -63,7 +64,11 @@ def _corner_caps(path: Path, profile: MachineProfile, alpha: np.ndarray, feed: n
     a = alpha[1:-1]
     f = np.minimum(feed[:-1], feed[1:])
     tol = path.tolerance_mm[1:]
-    groups = [(None, np.isnan(tol))] + [(t, tol == t) for t in np.unique(tol[~np.isnan(tol)])]
+    unset = np.isnan(tol)
+    if unset.all():                      # no G64 P in the program: one group, no masks
+        cap[1:-1], blend[1:-1] = corner_speed_and_blend(l1, l2, a, profile, f)
+        return cap, blend
+    groups = [(None, unset)] + [(t, tol == t) for t in np.unique(tol[~unset])]
     for t, mask in groups:
         if not mask.any():
             continue
@@ -101,37 +106,99 @@ def _linuxcnc_limits(path, profile, cap, blend, accel, vmax):
     * the part of a line taken by blend arcs runs at ``blend_accel_fraction``
       (BLEND_ACC_RATIO_TANGENTIAL).
     """
-    n = len(path)
+    return _linuxcnc_accel(path.stop_before, path.hard_stop_before, path.kind != ARC,
+                           path.length, profile, cap, blend, accel), vmax
+
+
+def _linuxcnc_accel(stop_before, hard_stop_before, lines, length, profile, cap, blend, accel):
+    """:func:`_linuxcnc_limits` on plain arrays (``lines``: the segment is not an arc)."""
+    n = length.shape[0]
     soft_end = np.ones(n, bool)
-    soft_end[:-1] = path.stop_before[1:] & ~path.hard_stop_before[1:]
+    soft_end[:-1] = stop_before[1:] & ~hard_stop_before[1:]
     interior = np.zeros(n + 1, bool)
-    interior[1:-1] = ~path.stop_before[1:]
+    interior[1:-1] = ~stop_before[1:]
     kink = interior & (blend <= 0) & (cap > 0)
     half = soft_end | ((kink[:-1] | kink[1:]) & profile.kink_half_accel)
     with np.errstate(divide="ignore", invalid="ignore"):
-        phi = np.clip((blend[:-1] + blend[1:]) / path.length, 0.0, 1.0)
-    phi = np.nan_to_num(phi)
-    lines = path.kind != ARC
+        phi = np.clip((blend[:-1] + blend[1:]) / length, 0.0, 1.0)
+    phi = _finite(phi)
     share = np.where(lines, 1.0 - phi + phi * profile.blend_accel_fraction, 1.0)
-    accel = accel * share * np.where(half, 0.5, 1.0)
-    return accel, vmax
+    return accel * share * np.where(half, 0.5, 1.0)
 
 
 def _eaten_lines(path, cap, blend, vmax):
     """A line taken whole by the blends at its two ends is no faster than they are."""
+    return _eaten(path.length, path.kind != ARC, cap, blend, vmax)
+
+
+def _finite(x):
+    """``np.nan_to_num(x)``, without its cost when ``x`` is already finite."""
+    return x if np.isfinite(x).all() else np.nan_to_num(x)
+
+
+def _eaten(length, lines, cap, blend, vmax):
     with np.errstate(divide="ignore", invalid="ignore"):
-        phi = np.nan_to_num((blend[:-1] + blend[1:]) / path.length)
-    eaten = (path.kind != ARC) & (phi >= 0.99)
+        phi = _finite((blend[:-1] + blend[1:]) / length)
+    eaten = lines & (phi >= 0.99)
+    if not eaten.any():
+        return vmax
     return np.where(eaten, np.minimum(vmax, np.maximum(cap[:-1], cap[1:])), vmax)
 
 
 def blended_corners(path: Path, pl: "Plan") -> np.ndarray:
     """(n - 1,) bool: interior junctions passed on a blend arc between two line remnants."""
-    b = pl.blend_mm
+    return _blended(path.length, pl.blend_mm, pl.v_junction)
+
+
+def _blended(length, b, v):
     with np.errstate(divide="ignore", invalid="ignore"):
-        phi = np.nan_to_num((b[:-1] + b[1:]) / path.length)
+        phi = _finite((b[:-1] + b[1:]) / length)
     kept = phi < 0.99
-    return (b[1:-1] > 0) & (pl.v_junction[1:-1] > 0) & kept[:-1] & kept[1:]
+    return (b[1:-1] > 0) & (v[1:-1] > 0) & kept[:-1] & kept[1:]
+
+
+def plan_polyline(length, t_in, t_out, feed_mm_s: float, profile: MachineProfile):
+    """:func:`plan` of a polyline: feed lines at one speed ``feed_mm_s``, the control at rest
+    before the first and after the last, nowhere else (``postproc.sim.path.polyline``),
+    without the general path's per-kind / per-tolerance work.  The same formulas in the
+    same order: equal to ``plan`` (tests/test_sim_fast.py).  Returns
+    ``(vmax, accel, v_junction, blend_mm)``."""
+    n = length.shape[0]
+    fmax = profile.max_feed_mm_s
+    f = fmax if math.isnan(feed_mm_s) else min(feed_mm_s, fmax)
+    vmax = np.full(n, f)
+    if profile.min_block_time_s > 0:
+        vmax = np.minimum(vmax, length / profile.min_block_time_s)
+    if profile.planner == "linuxcnc" or profile.axis_max_accel_mm_s2 is not None:
+        ax = np.asarray(profile.axis_max_accel_mm_s2 or (profile.max_accel_mm_s2,) * 3, float)
+        with np.errstate(divide="ignore"):
+            a_dir = 1.0 / np.max(np.abs(t_in) / ax[None, :], axis=1)
+        accel = np.where(np.isfinite(a_dir), a_dir, profile.max_accel_mm_s2)
+        if profile.planner != "linuxcnc":
+            accel = np.minimum(accel, profile.max_accel_mm_s2)
+    else:
+        accel = np.full(n, profile.max_accel_mm_s2)
+    cap = np.full(n + 1, np.inf)
+    blend = np.zeros(n + 1)
+    if n > 1:
+        alpha = np.arccos(np.clip(np.einsum("ij,ij->i", t_out[:-1], t_in[1:]), -1.0, 1.0))
+        cap[1:-1], blend[1:-1] = corner_speed_and_blend(length[:-1], length[1:], alpha, profile,
+                                                        np.full(n - 1, f))
+    if profile.planner == "linuxcnc":
+        stop = np.zeros(n, bool)
+        stop[0] = True
+        accel = _linuxcnc_accel(stop, np.zeros(n, bool), True, length, profile, cap, blend, accel)
+    vmax = _eaten(length, True, cap, blend, vmax)
+    c = cap.copy()
+    c[0] = c[-1] = 0.0
+    c[1:-1] = np.minimum(c[1:-1], np.minimum(vmax[:-1], vmax[1:]))
+    w_cap = np.square(c)
+    d = 2.0 * accel * length
+    if profile.lookahead_blocks < n:
+        blocks = 1 + (profile.lookahead_counts_blends & (blend[1:] > 0)).astype(np.int64)
+        w_cap = np.minimum(w_cap, _window(d, blocks, profile.lookahead_blocks))
+    w = np.minimum(_forward(_backward(w_cap, d), d), w_cap)
+    return vmax, accel, np.sqrt(np.maximum(w, 0.0)), blend
 
 
 def plan(path: Path, profile: MachineProfile) -> Plan:

@@ -338,6 +338,8 @@ def polyline(points: np.ndarray, feed_mm_s: float, *, stop_ends: bool = True) ->
         raise ValueError("points must be an (n, 3) array")
     if pts.shape[1] == 2:
         pts = np.hstack([pts, np.zeros((pts.shape[0], 1))])
+    if np.isfinite(pts).all():
+        return _finite_polyline(pts, feed_mm_s, stop_ends)
     b = _Builder()
     b.pending_stop = stop_ends
     b.targets.append(pts[1:])
@@ -354,3 +356,34 @@ def polyline(points: np.ndarray, feed_mm_s: float, *, stop_ends: bool = True) ->
     b.line.append(np.zeros(m, np.int64))
     b.n = m
     return _build(b, start=pts[0])
+
+
+def polyline_segments(pts: np.ndarray, line: np.ndarray | None = None):
+    """``(p0, p1, length, t, line)`` of the moves through finite ``pts`` ((n + 1, 3)), zero-length
+    moves (<= 1e-9 mm) dropped as :func:`_build` drops them (``line``: per move, or zeros)."""
+    p0, p1 = pts[:-1], pts[1:]
+    d = p1 - p0
+    length = np.linalg.norm(d, axis=1)
+    if line is None:
+        line = np.zeros(length.shape[0], np.int64)
+    keep = length > 1e-9
+    if not keep.all():
+        p0, p1, d, length, line = p0[keep], p1[keep], d[keep], length[keep], line[keep]
+    return p0, p1, length, d / length[:, None], line
+
+
+def _finite_polyline(pts: np.ndarray, feed_mm_s: float, stop_ends: bool,
+                     line: np.ndarray | None = None) -> Path:
+    """:func:`polyline` of finite points without the general builder: the same arrays."""
+    pts = np.array(pts, dtype=float)
+    p0, p1, length, t, line = polyline_segments(pts, line)
+    n = length.shape[0]
+    if n == 0:
+        return _empty()
+    stop = np.zeros(n, bool)
+    stop[0] = stop_ends
+    z3 = np.zeros((n, 3))
+    return Path(p0, p1, np.full(n, LINE, np.int8), length, np.full(n, float(feed_mm_s)),
+                np.full(n, np.inf), z3, np.zeros(n, np.int8), np.zeros(n), np.zeros(n), np.zeros(n),
+                t, t.copy(), stop, np.zeros(n, bool), np.zeros(n), np.full(n, np.nan),
+                np.asarray(line, np.int64), 0.0)

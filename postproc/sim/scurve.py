@@ -24,6 +24,7 @@ form of :func:`rest_to_rest_time`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,11 @@ def change_time(dv, a, j):
     a = np.asarray(a, dtype=float)
     j = np.asarray(j, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
+        if j.ndim == 0:                  # one jerk limit: the same values, fewer passes
+            jf = float(j)
+            if math.isinf(jf):
+                return np.asarray(dv / a + 0.0)
+            return np.where(dv * jf >= a * a, dv / a + a / jf, 2.0 * np.sqrt(dv / jf))
         full = dv / a + np.where(np.isinf(j), 0.0, a / j)
         tri = 2.0 * np.sqrt(dv / j)
         return np.where(np.isinf(j) | (dv * j >= a * a), full, tri)
@@ -47,13 +53,73 @@ def change_dist(v0, v1, a, j):
     return 0.5 * (v0 + v1) * change_time(np.abs(v1 - v0), a, j)
 
 
-def rest_to_rest_time(length, vmax, a, j, iters: int = 60):
+def _r2r_peak(length, a, j):
+    """Peak speed of a rest-to-rest move of ``length`` with no speed cap: the root of
+    ``2 change_dist(0, v) = v change_time(v) = L`` (module docstring), in closed form:
+    ``v = sqrt(a L)`` (trapezoid, ``j = inf``); ``v = 2 L / (a/j + sqrt((a/j)^2 + 4 L / a))``
+    (acceleration reaches ``a``: ``v^2 / a + v a / j = L``, valid when ``L >= 2 a^3 / j^2``);
+    ``v = (L^2 j / 4)^(1/3)`` otherwise (triangular acceleration: ``2 v sqrt(v / j) = L``)."""
+    length = np.maximum(length, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        b = np.where(np.isinf(j), 0.0, a / j)                 # Tj = a / j
+        full = 2.0 * length / (b + np.sqrt(b * b + 4.0 * length / a))
+        tri = np.cbrt(length * length * j / 4.0)
+        v = np.where(np.isinf(j), np.sqrt(a * length),
+                     np.where(length >= 2.0 * a * b * b, full, tri))
+    return np.where(length > 0, v, 0.0)
+
+
+def rest_to_rest_time(length, vmax, a, j):
     """Exact time of one rest-to-rest 7-phase S-curve move of ``length`` (mm).
 
-    Peak speed ``vp`` is the largest ``<= vmax`` with ``2 change_dist(0, vp) <= L``;
-    time ``= 2 change_time(vp) + (L - 2 change_dist(0, vp)) / vp``.  When ``vp = vmax``
-    and ``vmax >= a^2 / j`` this is the closed form ``L / V + V / a + a / j``.
+    Peak speed ``vp = min(vmax, v*)`` with ``v*`` the closed-form root of
+    ``2 change_dist(0, v*) = L`` (:func:`_r2r_peak`: the 7-phase cases -- distance too
+    short to reach ``a`` and/or ``vmax``); time ``= 2 change_time(vp) + (L - 2
+    change_dist(0, vp)) / vp``.  When ``vp = vmax`` and ``vmax >= a^2 / j`` this is
+    ``L / V + V / a + a / j``.  Equals the bisection it replaced
+    (:func:`rest_to_rest_time_bisect`) to ~1e-15 relative (tests/test_sim_fast.py).
     """
+    length = np.asarray(length, dtype=float)
+    vmax = np.broadcast_to(np.asarray(vmax, dtype=float), length.shape)
+    a = np.asarray(a, dtype=float)
+    j = np.asarray(j, dtype=float)
+    vp = np.minimum(vmax, _r2r_peak(length, a, j))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cruise = np.where(vp > 0, (length - 2 * change_dist(0.0, vp, a, j)) / vp, 0.0)
+    return 2 * change_time(vp, a, j) + np.maximum(cruise, 0.0)
+
+
+def rest_to_rest_time_1(length: float, vmax: float, a: float, j: float) -> float:
+    """Scalar :func:`rest_to_rest_time` in plain floats (the one-block fast path)."""
+    if length > 0:
+        if math.isinf(j):
+            v = math.sqrt(a * length)
+        else:
+            b = a / j
+            v = (2.0 * length / (b + math.sqrt(b * b + 4.0 * length / a))
+                 if length >= 2.0 * a * b * b else math.cbrt(length * length * j / 4.0))
+    else:
+        v = 0.0
+    vp = min(vmax, v)
+    if vp <= 0:
+        return 2.0 * _change_time_1(max(vp, 0.0), a, j)
+    ct = _change_time_1(vp, a, j)
+    return 2.0 * ct + max((length - 2.0 * (0.5 * vp * ct)) / vp, 0.0)
+
+
+def _change_time_1(dv: float, a: float, j: float) -> float:
+    """Scalar :func:`change_time`."""
+    dv = max(dv, 0.0)
+    if math.isinf(j):
+        return dv / a + 0.0
+    if dv * j >= a * a:
+        return dv / a + a / j
+    return 2.0 * math.sqrt(dv / j)
+
+
+def rest_to_rest_time_bisect(length, vmax, a, j, iters: int = 60):
+    """Reference: :func:`rest_to_rest_time` by bisection of the peak speed (``iters``
+    halvings of ``[0, vmax]``, the largest ``vp`` with ``2 change_dist(0, vp) <= L``)."""
     length = np.asarray(length, dtype=float)
     vmax = np.broadcast_to(np.asarray(vmax, dtype=float), length.shape)
     lo = np.zeros_like(length)
@@ -136,7 +202,8 @@ def plan(v0, v1, vmax, length, accel, jerk) -> Profiles:
     with np.errstate(divide="ignore", invalid="ignore"):
         tc = np.where(vp > 0, np.maximum(length - s_a - s_d, 0.0) / vp, 0.0)
     return Profiles(np.asarray(v0, float), vp, np.asarray(v1, float), np.asarray(length, float),
-                    np.asarray(accel, float) + 0 * vp, inf, ta1, ta2, np.nan_to_num(tc), td1, td2)
+                    np.asarray(accel, float) + 0 * vp, inf, ta1, ta2,
+                    tc if np.isfinite(tc).all() else np.nan_to_num(tc), td1, td2)
 
 
 def _change(vs, sign, t1, t2, ap, j, tau):
@@ -202,31 +269,48 @@ def jerk_extra_s(p: Profiles, jerk) -> np.ndarray:
     closed form ``L / V + V / a + a / j``.  The cost is charged to the segment where
     the phase ends.
     """
-    n = p.v0.shape[0]
+    return phase_jerk_extra_s(p.vp, p.vp - p.v0, p.vp - p.v1, p.tc, p.accel, jerk)
+
+
+def phase_jerk_extra_s(vp, dv_a, dv_d, tc, accel, jerk) -> np.ndarray:
+    """:func:`jerk_extra_s` on plain arrays: peak speeds, the speed gained in each
+    segment's acceleration part (``dv_a = vp - v0``) and lost in its deceleration part
+    (``dv_d = vp - v1``), cruise times ``tc``, accelerations; ``jerk`` scalar or per segment."""
+    n = vp.shape[0]
     if n == 0:
         return np.zeros(0)
-    jerk = np.broadcast_to(np.asarray(jerk, float), (n,))
     eps = 1e-9
-    dv_a = p.vp - p.v0
-    dv_d = p.vp - p.v1
     # token stream A_i, C_i, D_i (type +1 / 0 / -1), present where they exist
-    typ = np.stack([np.ones(n), np.zeros(n), -np.ones(n)], axis=1).ravel()
-    dv = np.stack([dv_a, np.zeros(n), dv_d], axis=1).ravel()
-    present = np.stack([dv_a > eps, p.tc > 1e-9, dv_d > eps], axis=1).ravel()
-    seg = np.repeat(np.arange(n), 3)
-    typ, dv, seg = typ[present], dv[present], seg[present]
-    if typ.size == 0:
+    present = np.empty((n, 3), bool)
+    present[:, 0] = dv_a > eps
+    present[:, 1] = tc > 1e-9
+    present[:, 2] = dv_d > eps
+    sel = np.flatnonzero(present.ravel())
+    if sel.size == 0:
         return np.zeros(n)
-    start = np.concatenate([[True], typ[1:] != typ[:-1]])
+    tok = np.zeros((n, 3))
+    tok[:, 0] = dv_a
+    tok[:, 2] = dv_d
+    dv = tok.ravel()[sel]
+    seg = sel // 3
+    typ = 1 - (sel - 3 * seg)
+    start = np.empty(sel.size, bool)
+    start[0] = True
+    np.not_equal(typ[1:], typ[:-1], out=start[1:])
     pid = np.cumsum(start) - 1
     first = np.flatnonzero(start)
-    last = np.concatenate([first[1:] - 1, [typ.size - 1]])
+    last = np.empty_like(first)
+    last[:-1] = first[1:] - 1
+    last[-1] = sel.size - 1
     dv_sum = np.bincount(pid, weights=dv)
     ptype = typ[first]
-    v_hi = np.where(ptype > 0, p.vp[seg[last]], p.vp[seg[first]])
-    a = p.accel[seg[first]]
-    j = jerk[seg[first]]
+    s_first, s_last = seg[first], seg[last]
+    v_hi = np.where(ptype > 0, vp[s_last], vp[s_first])
+    a = accel[s_first] if np.ndim(accel) else accel
+    j = jerk[s_first] if np.ndim(jerk) else jerk
     with np.errstate(divide="ignore", invalid="ignore"):
         extra = (change_time(dv_sum, a, j) - dv_sum / a) * dv_sum / (2.0 * v_hi)
-    extra = np.where((ptype != 0) & (v_hi > 0), np.nan_to_num(extra), 0.0)
-    return np.bincount(seg[last], weights=extra, minlength=n)
+    keep = (ptype != 0) & (v_hi > 0)
+    out = np.where(keep, extra, 0.0)
+    extra = out if np.isfinite(out).all() else np.where(keep, np.nan_to_num(extra), 0.0)
+    return np.bincount(s_last, weights=extra, minlength=n)

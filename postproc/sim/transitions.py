@@ -28,10 +28,15 @@ _SHARP_CORNER_RAD = math.radians(178.0)   # LinuxCNC SHARP_CORNER_DEG = 2 (tp.c 
 _ACC_RATIO_NORMAL = math.sqrt(1.0 - 0.5 ** 2)  # LinuxCNC BLEND_ACC_RATIO_NORMAL
 
 
+def _nan_to_num(x, **kw):
+    """``np.nan_to_num(x, **kw)``, without its cost when ``x`` is already finite."""
+    return x if np.isfinite(x).all() else np.nan_to_num(x, **kw)
+
+
 def _prep(l1, l2, alpha, profile, feed_mm_s):
     l1 = np.asarray(l1, dtype=float)
     l2 = np.asarray(l2, dtype=float)
-    a = np.clip(np.abs(np.asarray(alpha, dtype=float)), 0.0, math.pi)
+    a = np.minimum(np.abs(np.asarray(alpha, dtype=float)), math.pi)   # = clip(|alpha|, 0, pi)
     f = profile.max_feed_mm_s if feed_mm_s is None else np.minimum(
         np.asarray(feed_mm_s, dtype=float), profile.max_feed_mm_s)
     return l1, l2, a, f
@@ -86,7 +91,7 @@ def _arc_r(l1, l2, a, p):
     with np.errstate(divide="ignore", invalid="ignore"):
         r_eps = p.corner_tolerance_mm * c / (1.0 - c)
         r_len = p.blend_fraction * np.minimum(l1, l2) / np.tan(a / 2.0)
-    return np.nan_to_num(np.minimum(r_eps, r_len), nan=np.inf, posinf=np.inf)
+    return _nan_to_num(np.minimum(r_eps, r_len), nan=np.inf, posinf=np.inf)
 
 
 def _period_limits(radius, length, eps, T):
@@ -111,7 +116,7 @@ def arc(l1, l2, alpha, profile: MachineProfile, feed_mm_s=None):
     with np.errstate(invalid="ignore"):
         v = np.minimum(np.sqrt(profile.corner_accel_mm_s2 * r),
                        _period_limits(r, r * a, profile.corner_tolerance_mm, T))
-    return _finish(np.nan_to_num(v, nan=np.inf), a, f)
+    return _finish(_nan_to_num(v, nan=np.inf), a, f)
 
 
 # ---- spline: G2 cubic Bezier corner blend ---------------------------------------------
@@ -173,7 +178,7 @@ def spline(l1, l2, alpha, profile: MachineProfile, feed_mm_s=None):
         rho = d / k_unit
         v = np.minimum(np.sqrt(profile.corner_accel_mm_s2 * rho),
                        _period_limits(rho, d * len_unit, profile.corner_tolerance_mm, T))
-    return _finish(np.nan_to_num(v, nan=np.inf), a, f)
+    return _finish(_nan_to_num(v, nan=np.inf), a, f)
 
 
 # ---- LinuxCNC 2.9 (src/emc/tp/blendmath.c blendComputeParameters, tp.c tpSetupTangent) --
@@ -202,8 +207,8 @@ def _linuxcnc(l1, l2, a, p, f):
         acc_scale = f * 2.0 * np.sin(a / 2.0) / (T * A)
         kink_vel = np.where(acc_scale > 0, f * p.kink_ratio / acc_scale, f)
     tangent = acc_scale < p.kink_ratio
-    v = np.where(tangent, f, np.maximum(np.nan_to_num(v_blend), kink_vel))
-    d = np.where(tangent | (v_blend < kink_vel), 0.0, np.nan_to_num(d_plan))
+    v = np.where(tangent, f, np.maximum(_nan_to_num(v_blend), kink_vel))
+    d = np.where(tangent | (v_blend < kink_vel), 0.0, _nan_to_num(d_plan))
     v = np.where(a > _SHARP_CORNER_RAD, 0.0, v)
     return v, d
 
@@ -236,6 +241,27 @@ def corner_speed_mm_s(l1, l2, alpha, profile: MachineProfile, feed_mm_s=None):
     return MODELS[profile.transition](l1, l2, a, profile, feed_mm_s)
 
 
+def corner_speed_and_blend(l1, l2, alpha, profile: MachineProfile, feed_mm_s=None):
+    """``(corner_speed_mm_s(...), blend_distance_mm(...))`` of the same corners, the
+    LinuxCNC model evaluated once for both when no joint is below ``min_corner_angle_deg``."""
+    if profile.planner != "linuxcnc":
+        return (corner_speed_mm_s(l1, l2, alpha, profile, feed_mm_s),
+                blend_distance_mm(l1, l2, alpha, profile, feed_mm_s))
+    l1, l2, a, f = _prep(l1, l2, alpha, profile, feed_mm_s)
+    if profile.min_corner_angle_deg > 0 and bool(np.any(a < math.radians(profile.min_corner_angle_deg))):
+        return (corner_speed_mm_s(l1, l2, alpha, profile, feed_mm_s),
+                blend_distance_mm(l1, l2, alpha, profile, feed_mm_s))
+    v, d = _linuxcnc(l1, l2, a, profile, f)
+    return _finish(v, a, f), _blend_finish(d, a, l1, l2)
+
+
+def _blend_finish(d, a, l1, l2):
+    if not np.isfinite(d).all():
+        d = np.nan_to_num(d, nan=0.0, posinf=0.0)
+    d = np.where(a <= 1e-9, 0.0, d)
+    return np.minimum(d, 0.5 * np.minimum(l1, l2))
+
+
 def blend_distance_mm(l1, l2, alpha, profile: MachineProfile, feed_mm_s=None):
     """Distance from the corner where the model's blend leaves / rejoins the lines."""
     l1, l2, a, f = _prep(l1, l2, alpha, profile, feed_mm_s)
@@ -250,6 +276,4 @@ def blend_distance_mm(l1, l2, alpha, profile: MachineProfile, feed_mm_s=None):
             d = _arc_r(l1, l2, a, profile) * np.tan(a / 2.0)
     else:
         d = _spline_d(l1, l2, a, profile)
-    d = np.nan_to_num(d, nan=0.0, posinf=0.0)
-    d = np.where(a <= 1e-9, 0.0, d)
-    return np.minimum(d, 0.5 * np.minimum(l1, l2))
+    return _blend_finish(d, a, l1, l2)
