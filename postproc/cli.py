@@ -108,5 +108,29 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_OK
 
 
+#: young-generation threshold of the garbage collector in the ``repost`` process
+GC_GEN0_THRESHOLD = 100_000
+
+
+def tune_gc() -> None:
+    """Collect the young generation every 100k allocations instead of 700.
+
+    A post allocates millions of small objects that never form cycles (blocks,
+    tuples, floats) and holds a whole run of them at once; with the default
+    threshold the collector keeps traversing them (measured: 15 % of a 1M-line
+    pass-through post, docs/performance.md).  Cyclic garbage is still collected.
+    Called by the console script and the verification child only, never by
+    :func:`main` itself (library users keep their own settings)."""
+    import gc
+
+    gc.set_threshold(GC_GEN0_THRESHOLD, *gc.get_threshold()[1:])
+
+
+def console_main() -> int:
+    """The ``repost`` console script: :func:`tune_gc`, then :func:`main`."""
+    tune_gc()
+    return main()
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(console_main())

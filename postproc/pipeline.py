@@ -344,8 +344,11 @@ def _output_reader(conn, file: str, read_dialect: str, end_of_block: str, captur
     a located error is sent as ``("error", fields)``."""
     from types import SimpleNamespace
 
+    from .cli import tune_gc
     from .runs import group_runs
     from .verify_extract import FEED, records
+
+    tune_gc()                   # this process is ours (a child of the post)
 
     def lines() -> Iterator[str]:
         k = 0
