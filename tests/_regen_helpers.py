@@ -45,3 +45,17 @@ def dense_distance_to_curve(sp, pts, n=200001):
     uu = np.clip(u[j][:, None] + t[None, :], a, b)
     cc = sp(uu.ravel()).reshape(len(pts), len(t), 3)
     return np.linalg.norm(cc - pts[:, None, :], axis=2).min(axis=1)
+
+
+def s_curve_candidates(feed_mm_min: float):
+    """(spline, candidates, corner-aware settings, reference LinuxCNC profile, shortest
+    block mm) of the S-curve at ``feed_mm_min``: what the objective tests start from."""
+    from postproc.regen import RegenSettings
+    from postproc.regen.candidates import build_candidates
+
+    sp, prof = s_curve(), lcnc_profile()
+    s = RegenSettings(points="corner-aware")
+    min_len = feed_mm_min / 60.0 * prof.min_block_time_s
+    c = build_candidates(sp, s.tolerance_mm, per_segment=s.samples_per_segment,
+                         min_len_mm=min_len, max_len_mm=s.max_segment_mm)
+    return sp, c, s, prof, min_len

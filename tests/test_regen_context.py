@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from postproc.errors import ReposError
-from postproc.model import Kind, Modal, Run
+from postproc.model import Modal, Run
 from postproc.regen import RegenSettings
 from postproc.regen.split import CONTEXT_VERTICES, pieces_of
 from postproc.sim import load_profile

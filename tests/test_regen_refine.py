@@ -4,9 +4,8 @@ refine_chain) and the batched model run it uses (postproc.regen.timing.batch_tim
 import numpy as np
 import pytest
 
-from _regen_helpers import lcnc_profile, s_curve
-from postproc.regen import RegenSettings, choose_chain, fix_tail
-from postproc.regen.candidates import build_candidates
+from _regen_helpers import s_curve_candidates
+from postproc.regen import choose_chain, fix_tail
 from postproc.regen.chord import chord_error
 from postproc.regen.optimal import refine_budget, refine_chain
 from postproc.regen.timing import batch_times_s
@@ -17,11 +16,7 @@ F = 15000.0
 
 @pytest.fixture(scope="module")
 def setup():
-    sp, prof = s_curve(), lcnc_profile()
-    s = RegenSettings(points="corner-aware")
-    min_len = F / 60.0 * prof.min_block_time_s
-    c = build_candidates(sp, s.tolerance_mm, per_segment=s.samples_per_segment,
-                         min_len_mm=min_len, max_len_mm=s.max_segment_mm)
+    sp, c, s, prof, min_len = s_curve_candidates(F)
     start = fix_tail(c, choose_chain(c, s, F, prof, "corner-speed:3e-4"), min_len)
     return sp, c, s, prof, min_len, start
 

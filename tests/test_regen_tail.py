@@ -4,9 +4,8 @@ auto also tries its winner with the last segment split (postproc.regen.corner.ta
 import numpy as np
 import pytest
 
-from _regen_helpers import lcnc_profile, s_curve
-from postproc.regen import RegenSettings, auto_chain
-from postproc.regen.candidates import build_candidates
+from _regen_helpers import s_curve_candidates
+from postproc.regen import auto_chain
 from postproc.regen.corner import tail_variants
 
 F = 15000.0
@@ -14,11 +13,7 @@ F = 15000.0
 
 @pytest.fixture(scope="module")
 def setup():
-    sp, prof = s_curve(), lcnc_profile()
-    s = RegenSettings(points="corner-aware")
-    min_len = F / 60.0 * prof.min_block_time_s
-    c = build_candidates(sp, s.tolerance_mm, per_segment=s.samples_per_segment,
-                         min_len_mm=min_len, max_len_mm=s.max_segment_mm)
+    _sp, c, s, prof, min_len = s_curve_candidates(F)
     return c, s, prof, min_len
 
 

@@ -233,7 +233,7 @@ class GcodeInterpreter:
                                     hint=f"input dialect is {self.dialect!r}; choose it with "
                                          "--input-dialect fanuc|linuxcnc")
                 if "smoothing" in groups or "dialect" in groups:
-                    raise LineError(203, f"two smoothing / mode codes in one block", i)
+                    raise LineError(203, "two smoothing / mode codes in one block", i)
                 groups["smoothing" if meaning[0] == "smoothing" else "dialect"] = (name, i)
         if "G53" in groups and nonmodal is not None:
             raise LineError(203, f"G53 and {nonmodal[0]} in one block", groups["G53"][1])

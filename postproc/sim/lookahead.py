@@ -204,7 +204,6 @@ def plan_polyline(length, t_in, t_out, feed_mm_s: float, profile: MachineProfile
 def plan(path: Path, profile: MachineProfile) -> Plan:
     """Look-ahead over ``path`` (see module docstring)."""
     n = len(path)
-    T = profile.interpolation_period_s
     is_rapid = path.kind == RAPID
     is_arc = path.kind == ARC
     fmax = np.where(is_rapid, profile.rapid_mm_s, profile.max_feed_mm_s)
