@@ -53,8 +53,9 @@ METHODS = {
     "corner": dict(points="corner-aware"),
 }
 REF_OVERRIDES = ["max_accel_mm_s2=2000", "corner_accel_mm_s2=2000", "corner_tolerance_mm=0.005"]
-QUICK_CORPUS = ["freecad_surface_Starlink_suport.nc", "blendercam_fabex_Waterline_OCL.gcode",
-                "swcam_Interface-glue.apt", "3D_Chips.ngc"]
+#: --quick: the corpus programs whose corners limit the speed (the others run within
+#: 0.1 % of their bound with every method; the full run covers them)
+QUICK_CORPUS = ["blendercam_fabex_Waterline_OCL.gcode", "swcam_Interface-glue.apt"]
 
 
 def finishing_program(passes: int, *, length_mm: float = 100.0, step_mm: float = 0.25,
@@ -237,7 +238,7 @@ def time_regen(path: Path, profiles: str | None) -> int:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="S-curve, 4 corpus programs, a small finishing program")
+    ap.add_argument("--quick", action="store_true", help="S-curve, 2 corpus programs (where corners matter), a small finishing program")
     ap.add_argument("--linuxcnc", action="store_true", help="also time on the real LinuxCNC 2.9 planner")
     ap.add_argument("--profiles", help="comma-separated profile names (default: all shipped + linuxcnc-2.9@ref)")
     ap.add_argument("--cases", help="comma-separated case-name substrings to run")

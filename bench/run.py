@@ -61,11 +61,15 @@ def targets(parse: dict | None, post: list | None) -> list[tuple[str, bool | Non
         if orig:
             best = max(r["lines_per_s"] for r in orig)
             cpu = max((r.get("lines_per_cpu_s") or 0.0) for r in orig)
-            rows.append(("pass-through post >= 150k lines/s (wall)", best >= 150_000,
-                         f"{best:,.0f} lines/s"))
+            # a throughput target: judged on >= 1M lines, where the ~0.7 s start-up
+            # (interpreter, imports, the verification child) is not a third of the time
+            big = max(r["lines"] for r in orig) >= 1_000_000
+            note = "" if big else " (quick: 200k lines incl. start-up; not judged)"
+            rows.append(("pass-through post >= 150k lines/s (wall)", (best >= 150_000) if big else None,
+                         f"{best:,.0f} lines/s{note}"))
             if cpu:
-                rows.append(("pass-through post >= 150k lines/s (CPU time)", cpu >= 150_000,
-                             f"{cpu:,.0f} lines/s"))
+                rows.append(("pass-through post >= 150k lines/s (CPU time, both processes)",
+                             (cpu >= 150_000) if big else None, f"{cpu:,.0f} lines/s{note}"))
         ca = [r for r in ok if r["points"] == "corner-aware" and r["lines"] == 1_000_000]
         if ca:
             best = min(r["wall_s"] for r in ca)
