@@ -6,7 +6,7 @@ located error is printed), 2 command-line usage error.  A short summary goes
 to stderr (lines, points, runs, max deviation); see docs/cli.md.
 
 ``--jobs N`` (defined with the batch options): in batch mode it runs N files at
-once; for a single file it spreads the runs over N worker processes for
+once; for a single file it spreads groups of pieces of runs over N worker processes for
 regeneration (``postproc.pipeline.parallel_regen``; order preserved).  With
 ``--points original`` there is nothing to regenerate and it has no effect.
 """
