@@ -547,9 +547,10 @@ def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: i
     keeps every worker busy.  Pieces are independent (each carries the neighbouring
     moves it is judged with), so the items come back the same, in the same order, as
     ``process`` gives them (tests/test_pipeline_jobs.py).  Refit pieces are sent
-    without their source blocks (only the points are regenerated); long kept pieces
-    stay here.  NURBS blocks are regenerated here (they need the tool position).  At
-    most ``IN_FLIGHT_PER_JOB * jobs`` batches are in flight, so memory stays bounded.
+    without their source blocks (only the points are regenerated); groups with
+    nothing to refit (long kept pieces) stay here.  NURBS blocks are regenerated
+    here (they need the tool position).  At most ``IN_FLIGHT_PER_JOB * jobs``
+    batches are in flight, so memory stays bounded.
     """
     from concurrent.futures import ProcessPoolExecutor
 
@@ -582,9 +583,8 @@ def parallel_regen(items: Iterable[Item], regen: RegenSettings, profile, jobs: i
         for it in items:
             if isinstance(it, Run):
                 for group in batches(pieces_of(it, regen, profile), GROUP_MOVES, KEEP_INLINE_MOVES):
-                    if len(group) == 1 and group[0].action != "fit" \
-                            and len(group[0].run) > KEEP_INLINE_MOVES:
-                        queue.append([group[0].run])       # long kept piece: stays here
+                    if all(pc.action != "fit" for pc in group):
+                        queue.append([pc.run for pc in group])   # nothing to refit: stays here
                         continue
                     submit([replace(pc, run=replace(pc.run, blocks=None)) if pc.action == "fit"
                             else pc for pc in group])      # workers need the points only

@@ -73,7 +73,7 @@ class BatchResult:
 
 # -- one file (runs in the worker) ----------------------------------------
 
-# ours, and the pipeline's own temporaries derived from ours (``NAME.XXXX.tmp``)
+# ours, and the pipeline's own temporaries derived from ours (``NAME.<random suffix>.tmp``)
 _TMP_RE = re.compile(r"^\..+\.repost-tmp-(\d+)-\d+(\..*)?$")
 
 

@@ -168,7 +168,7 @@ def pieces_of(run: Run, settings, profile) -> list[Piece]:
                        min_moves=settings.min_run_moves,
                        min_len_mm=feed / 60.0 * profile.min_block_time_s,
                        fit_tol_mm=settings.fit_tolerance_mm)
-    if getattr(settings, "judge", "alone") == "context" and len(pieces) > 1:
+    if settings.judge == "context" and len(pieces) > 1:
         pieces = with_neighbours(pieces, run.polyline)
     return pieces
 
