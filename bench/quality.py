@@ -14,9 +14,13 @@ print the points and the predicted time (``postproc.sim.simulate``) of:
 * ``corner``     ``--points corner-aware`` (objective auto),
 
 the lower bound ``LB`` (every refit piece replaced by the time-optimal traversal
-of its fitted curve, rest to rest, under the feed and acceleration limits:
-LB = T_input - sum_pieces (T_input,piece - T_opt,piece)), each time's ratio to
+of its fitted curve under the feed and acceleration limits, entered and left at
+up to the feed: LB = T_input - sum_pieces (T_input,piece - T_opt,piece), with
+T_input,piece the time the input program spends on the piece's own moves, as
+the program runs them, and T_opt,piece no more than that), each time's ratio to
 LB, and the largest chord error and deviation of the corner-aware output.
+(Both terms are taken as the program runs the piece: a piece that the program
+enters at speed gains nothing from the start-up it would pay rest to rest.)
 With ``--linuxcnc`` the programs are also run on the real LinuxCNC 2.9 planner
 (``bench/linuxcnc.py``) for the linuxcnc profiles.
 
@@ -113,8 +117,7 @@ def count_points(items) -> int:
 
 def evaluate(name: str, items_in: list, profile, *, linuxcnc: bool, tmp: Path) -> dict:
     from postproc.regen import RegenSettings, RegenStats, process
-    from postproc.regen.timing import curve_lower_bound_s
-    from postproc.sim import simulate, simulate_polyline
+    from postproc.sim import simulate
 
     row = {"case": name, "profile": profile.name, "methods": {}}
     outputs = {}
@@ -136,17 +139,34 @@ def evaluate(name: str, items_in: list, profile, *, linuxcnc: bool, tmp: Path) -
                              "max_deviation_mm": st.max_deviation_mm if st else 0.0}
         outputs[m] = items
     t_in = row["methods"]["input"]["time_s"]
-    saved = 0.0
-    for src, sp, _out, feed in (log_stats.log if log_stats else []):
-        if isinstance(src, np.ndarray):
-            t_piece = simulate_polyline(src, feed, profile).total_time_s
-        else:                                   # a NURBS block, timed as the input has it
-            t_piece = simulate([src], profile).total_time_s
-        saved += t_piece - min(t_piece, curve_lower_bound_s(sp, feed, profile))
-    row["lower_bound_s"] = t_in - saved
+    row["lower_bound_s"] = t_in - lower_bound_saving_s(items_in, log_stats.log if log_stats else [],
+                                                       profile)
     if linuxcnc and profile.planner == "linuxcnc":
         row["linuxcnc"] = run_linuxcnc(name, outputs, profile, tmp)
     return row
+
+
+def lower_bound_saving_s(items_in: list, log: list, profile) -> float:
+    """sum over the logged pieces of T_input,piece - T_opt,piece (module docstring):
+    T_input,piece from one simulation of the input program (the time of the segments
+    whose source line is one of the piece's), T_opt,piece the curve's time-optimal
+    traversal with both ends free up to the feed (``curve_lower_bound_s`` with
+    v_start = v_end = F: no entry or exit of the program can be faster)."""
+    from postproc.regen.timing import curve_lower_bound_s
+    from postproc.sim import simulate
+
+    sim = simulate(items_in, profile)
+    line = sim.path.line.astype(np.int64)
+    ok = line >= 0
+    per_line = np.bincount(line[ok], weights=sim.seg_time_s[ok])
+    saved = 0.0
+    for _src, sp, _out, feed, lines in log:
+        lines = np.asarray(lines, dtype=np.int64)
+        lines = lines[(lines >= 0) & (lines < len(per_line))]
+        t_piece = float(per_line[np.unique(lines)].sum())
+        F = min(feed, profile.max_feed_mm_min) / 60.0
+        saved += t_piece - min(t_piece, curve_lower_bound_s(sp, feed, profile, v_start=F, v_end=F))
+    return saved
 
 
 def run_linuxcnc(name: str, outputs: dict, profile, tmp: Path) -> dict:

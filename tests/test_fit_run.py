@@ -86,3 +86,23 @@ def test_polyline_deviation_is_a_certified_upper_bound():
         dense = _sampled_deviation(res.spline, poly, res.params, 64)
         assert bound >= dense - 1e-12
         assert bound <= max(1.25 * res.max_error_mm, 1.02 * dense) + 1e-6
+
+
+#: a relief-raster stretch as CAM wrote it (camotics_example_bear_3d_raster.nc lines
+#: 17-29 at Y1.001): 0.3-0.8 mm moves turning by up to 12 degrees
+BEAR_ROW = np.array([(23.36, -17.368), (23.68, -17.336), (24.16, -17.24), (24.64, -17.096),
+                     (24.96, -16.984), (25.44, -16.92), (26.24, -16.92), (26.56, -16.952),
+                     (26.88, -17.032), (27.2, -17.144), (27.68, -17.288), (28.0, -17.336),
+                     (28.48, -17.368)])
+
+
+def test_coarse_raster_row_is_refit_with_more_spans_than_points():
+    """Knot insertion may go past one span per point (the second-difference penalty keeps
+    the system regular): this row needs 17 control points for 13 points; capped at
+    m + p control points the refit stopped at 0.0097 mm and the row was kept."""
+    poly = np.c_[BEAR_ROW[:, 0], np.full(len(BEAR_ROW), 1.001), BEAR_ROW[:, 1]]
+    res = fit_polyline(poly, FitSettings(fit_tolerance_mm=0.001, chord_tolerance_mm=0.011))
+    assert len(res.spline.ctrl) > len(poly) + 3
+    assert res.max_error_mm <= 0.001
+    assert dense_distance_to_curve(res.spline, poly).max() <= 0.001 + 1e-6
+    assert polyline_deviation(res.spline, poly, res.params, per_segment=32) <= 0.011

@@ -106,3 +106,60 @@ def test_no_fast_path_refits_every_piece():
         list(process([run], RegenSettings(points="corner-aware", fast_path=fast), prof, st))
         kept[fast] = dict(st.kept)
     assert kept[True].get("near-bound", 0) > 0 and "near-bound" not in kept[False], kept
+
+
+def _kinked_piece() -> Run:
+    """Two smooth arcs meeting at a 40 degree kink: no curve within the tolerances
+    rounds it, so the refit fails and the piece is split there."""
+    t = np.linspace(0.0, 1.0, 41)[1:]
+    a = np.c_[20.0 * t, 0.4 * np.sin(math.pi * t), 0.0 * t]
+    d = np.array([math.cos(math.radians(40.0)), math.sin(math.radians(40.0)), 0.0])
+    b = a[-1] + np.c_[20.0 * t * d[0], 20.0 * t * d[1], 0.3 * np.sin(math.pi * t)]
+    pts = np.vstack([a, b])
+    return Run(start=np.zeros(3), points=pts, lines=np.arange(1, len(pts) + 1),
+               modal=Modal(feed_mm_min=6000.0), blocks=None)
+
+
+@pytest.mark.parametrize("judge", ["context", "alone"])
+def test_halves_of_an_unfittable_piece_are_judged_as_the_program_runs_them(monkeypatch, judge):
+    import postproc.regen as regen
+    from postproc.regen import RegenStats, _regen_piece
+
+    prof = load_profile("fanuc-aicc")
+    run = _kinked_piece()
+    poly = run.polyline
+    k = 40                                               # the kink: vertex 40
+    before = np.array([[-5.0, 0.0, 0.0], [0.0, 0.0, 0.0]]) if judge == "context" else None
+    after = np.vstack([poly[-1], poly[-1] + [0.0, 5.0, 0.0]]) if judge == "context" else None
+    seen = []
+    real = regen.predicted_time_s
+
+    def spy(p, feed, profile, bef=None, aft=None):
+        if len(p) > 2:                  # not straight_bound_s's one-block reference
+            seen.append((len(p) - 1, bef, aft))
+        return real(p, feed, profile, bef, aft)
+
+    monkeypatch.setattr(regen, "predicted_time_s", spy)
+    offers: list = []
+    st = RegenStats()
+    out = list(_regen_piece(run, RegenSettings(points="corner-aware", judge=judge, fast_path=False),
+                            prof, st,
+                            before=before, after=after, offers=offers))
+    assert len(out) == 2 and "fit-failed" not in st.kept and st.runs_refit == 2
+    # one (offer, input polyline) per Run yielded, the inputs covering the piece in order
+    assert len(offers) == len(out) and all(o is not None for o, _src in offers)
+    np.testing.assert_array_equal(np.vstack([offers[0][1], offers[1][1][1:]]), poly)
+    for r, (_o, src) in zip(out, offers):
+        np.testing.assert_array_equal(r.polyline[[0, -1]], src[[0, -1]])
+    # judged: the whole piece, then each half between its neighbours (the other half's
+    # input moves included) -- or every one rest to rest
+    assert [s[0] for s in seen] == [len(run), k, len(run) - k]
+    _, b1, a1 = seen[1]
+    _, b2, a2 = seen[2]
+    if judge == "context":
+        np.testing.assert_array_equal(b1, before)
+        np.testing.assert_array_equal(a1, poly[k:k + CONTEXT_VERTICES + 1])
+        np.testing.assert_array_equal(b2, poly[k - CONTEXT_VERTICES:k + 1])
+        np.testing.assert_array_equal(a2, after)
+    else:
+        assert all(s[1] is None and s[2] is None for s in seen)

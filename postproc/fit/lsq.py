@@ -9,7 +9,10 @@ centripetal (P&T eq. 9.4-9.6); after a solve, |C(u_k) - Q_k| (an upper bound of
 the point's distance to the curve) is checked first, and only when it exceeds
 the tolerance are the parameters corrected by Newton point projection (P&T
 eq. 6.3), so the error measured is the true distance where it matters.  Knots are inserted (at the median parameter
-of the offending points of a span) until every point is within the tolerance.
+of the offending points of a span) until every point is within the tolerance, up
+to :data:`MAX_CTRL_PER_POINT` control points per data point (more spans than points
+is fine: the penalty keeps the system regular; coarse CAM rows with sharp bends
+need it).
 """
 
 from __future__ import annotations
@@ -17,6 +20,9 @@ from __future__ import annotations
 import numpy as np
 
 from .bspline import Spline, basis_funs, find_spans
+
+#: knot insertion stops beyond this many control points per data point (plus the degree)
+MAX_CTRL_PER_POINT = 2
 
 
 def chord_params(q: np.ndarray, kind: str = "chord") -> np.ndarray:
@@ -156,6 +162,6 @@ def fit_points(q: np.ndarray, *, tol_mm: float, degree: int = 3, params: str = "
         if not new:
             break
         knots = np.sort(np.concatenate([knots, new]))
-        if len(knots) - degree - 1 > m + degree:
+        if len(knots) - degree - 1 > MAX_CTRL_PER_POINT * m + degree:
             break
     raise ValueError(f"refit did not reach {tol_mm} mm (max distance {err:.4g} mm)")

@@ -66,7 +66,8 @@ class RegenStats:
     max_chord_error_mm: float = 0.0
     max_deviation_mm: float = 0.0
     failures: list[str] = field(default_factory=list)    # located messages of pieces kept after a failure
-    #: when a list: (input polyline -- or the NURBS Block --, Spline, output polyline, feed)
+    #: when a list: (input polyline -- or the NURBS Block --, Spline, output polyline, feed,
+    #: source lines of the input moves)
     #: of every regenerated piece, and of every piece kept as "near-bound" / "input-fastest"
     #: (output = input; near-bound pieces are then refit for their curve)
     log: list | None = None
@@ -318,7 +319,12 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
     """Refit and regenerate one piece (or keep it, with the reason in ``stats``).
     ``before`` / ``after``: its neighbouring moves in the run (``RegenSettings.judge``
     "context"), or None: the piece is then judged rest to rest.  ``offers`` (objective
-    auto): the piece's :class:`~postproc.regen.portfolio.Offer` is appended to it."""
+    auto): for every Run yielded, ``(offer, input polyline)`` is appended to it, ``offer``
+    its :class:`~postproc.regen.portfolio.Offer` or None (kept as programmed).
+
+    A piece that cannot be fitted is split at its sharpest vertex and both halves tried
+    (depth <= 6); with context judging each half is judged between its neighbours,
+    the other half's input moves included."""
     from ..fit import dump_curve, fit_run
     from .guarantees import check_run
     from .split import sub_run
@@ -336,9 +342,12 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
             stats.keep("near-bound")
             if stats.log is not None:           # analysis (bench/quality.py): its curve too
                 try:
-                    stats.log.append((poly, fit_run(run, _fit_settings(settings)).spline, poly, feed))
+                    stats.log.append((poly, fit_run(run, _fit_settings(settings)).spline, poly, feed,
+                                      run.lines))
                 except ReposError:
                     pass
+            if offers is not None:
+                offers.append((None, poly))
             yield run
             return
     try:
@@ -350,11 +359,18 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
             al = turning_angles(run.polyline)
             lo, hi = settings.min_run_moves, n - settings.min_run_moves
             k = lo + int(np.argmax(al[lo - 1:hi])) if hi > lo else n // 2
-            for a, b in ((0, k), (k, n)):     # the halves are judged rest to rest
-                yield from _regen_piece(sub_run(run, a, b), settings, profile, stats, depth + 1)
+            ctx = settings.judge == "context"
+            from .split import CONTEXT_VERTICES as c
+            halves = ((0, k, before, poly[k:k + c + 1] if ctx else None),
+                      (k, n, poly[max(0, k - c):k + 1] if ctx else None, after))
+            for a, b, bef, aft in halves:
+                yield from _regen_piece(sub_run(run, a, b), settings, profile, stats, depth + 1,
+                                        before=bef, after=aft, offers=offers)
             return
         stats.keep("fit-failed")
         stats.failures.append(err.format().splitlines()[0])
+        if offers is not None:
+            offers.append((None, poly))
         yield run
         return
     from .portfolio import GROUP_ALTERNATIVES, Offer
@@ -377,13 +393,15 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
                           max_len_mm=settings.max_segment_mm)
             return run.with_points(out_m[1:], curve=curve, origin=settings.points) if c.ok else None
 
-        offers.append(Offer(alts, accept))
+        offers.append((Offer(alts, accept), poly))
+    elif offers is not None:
+        offers.append((None, poly))
     if reg is not None and reg.points is None:
         reg = None
     if reg is None:
         stats.keep("input-fastest")
         if stats.log is not None:
-            stats.log.append((poly, fit.spline, poly, feed))
+            stats.log.append((poly, fit.spline, poly, feed, run.lines))
         yield run
         return
     out = np.vstack([poly[:1], reg.points])
@@ -403,7 +421,7 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
     if settings.dump_curves_dir:
         dump_curve(fit.spline, settings.dump_curves_dir, f"run_{int(run.lines[0]):07d}_{stats.runs_refit:05d}")
     if stats.log is not None:
-        stats.log.append((poly, fit.spline, out, feed))
+        stats.log.append((poly, fit.spline, out, feed, run.lines))
     yield run.with_points(reg.points, curve=curve, origin=settings.points)
 
 
@@ -428,7 +446,8 @@ def _regen_curve_block(block: Block, settings: RegenSettings, profile, stats: Re
                          line=block.line, source_line=block.text)
     start = sp(np.array([sp.domain[0]]))[0]
     if stats.log is not None:
-        stats.log.append((block, sp, np.vstack([start[None, :], reg.points]), float(feed)))
+        stats.log.append((block, sp, np.vstack([start[None, :], reg.points]), float(feed),
+                          np.array([block.line])))
     stats.runs_refit += 1
     stats.points_out += len(reg.points)
     stats.max_chord_error_mm = max(stats.max_chord_error_mm, float(ce.max()) if ce.size else 0.0)

@@ -185,18 +185,28 @@ def regen_pieces(pieces: list[Piece], settings, profile, stats=None) -> list:
     group = settings.points == "corner-aware" and resolve_objective(settings) == "auto"
     items: list[list] = []
     offers: list = []
+    inputs: list = []
     for pc in pieces:
         stats.pieces += 1
         if pc.action != "fit":
             stats.keep(pc.reason)
             items.append([pc.run])
             offers.append(None)
+            inputs.append(pc.run.polyline)
             continue
-        got: list | None = [] if group else None
-        items.append(list(_regen_piece(pc.run, settings, profile, stats,
-                                       before=pc.before, after=pc.after, offers=got)))
-        offers.append(got[0] if got else None)
+        if not group:
+            items.append(list(_regen_piece(pc.run, settings, profile, stats,
+                                           before=pc.before, after=pc.after)))
+            continue
+        got: list = []                  # (offer, input polyline) per Run yielded
+        runs = list(_regen_piece(pc.run, settings, profile, stats,
+                                 before=pc.before, after=pc.after, offers=got))
+        assert len(got) == len(runs)
+        for r, (o, src) in zip(runs, got):
+            items.append([r])
+            offers.append(o)
+            inputs.append(src)
     if not group or not any(o is not None for o in offers):
         return [r for its in items for r in its]
     feed = float(pieces[0].run.feed_mm_min or 0.0)
-    return choose(items, offers, [pc.run.polyline for pc in pieces], feed, profile)
+    return choose(items, offers, inputs, feed, profile)
