@@ -14,13 +14,15 @@ print the points and the predicted time (``postproc.sim.simulate``) of:
 * ``corner``     ``--points corner-aware`` (objective auto),
 
 the lower bound ``LB`` (every refit piece replaced by the time-optimal traversal
-of its fitted curve under the feed and acceleration limits, entered and left at
-up to the feed: LB = T_input - sum_pieces (T_input,piece - T_opt,piece), with
-T_input,piece the time the input program spends on the piece's own moves, as
-the program runs them, and T_opt,piece no more than that), each time's ratio to
-LB, and the largest chord error and deviation of the corner-aware output.
-(Both terms are taken as the program runs the piece: a piece that the program
-enters at speed gains nothing from the start-up it would pay rest to rest.)
+of its fitted curve under the feed and acceleration limits:
+LB = T_input - sum_pieces (T_input,piece - T_opt,piece), with T_input,piece the
+time the input program spends on the piece's own moves, as the program runs
+them, and T_opt,piece the curve's traversal from rest where the program is at
+rest before the piece, else entered at up to the feed, and the same at its end;
+no more than T_input,piece), each time's ratio to LB, and the largest chord
+error and deviation of the corner-aware output.  (Both terms are taken as the
+program runs the piece: a piece that the program enters at speed gains nothing
+from the start-up it would pay rest to rest.)
 With ``--linuxcnc`` the programs are also run on the real LinuxCNC 2.9 planner
 (``bench/linuxcnc.py``) for the linuxcnc profiles.
 
@@ -150,22 +152,37 @@ def lower_bound_saving_s(items_in: list, log: list, profile) -> float:
     """sum over the logged pieces of T_input,piece - T_opt,piece (module docstring):
     T_input,piece from one simulation of the input program (the time of the segments
     whose source line is one of the piece's), T_opt,piece the curve's time-optimal
-    traversal with both ends free up to the feed (``curve_lower_bound_s`` with
-    v_start = v_end = F: no entry or exit of the program can be faster)."""
+    traversal (``curve_lower_bound_s``) from rest where the program is at rest before
+    the piece (a rapid, a stopping block: outside the piece, so every output stops
+    there too), else entered at up to the feed, and the same at its end."""
     from postproc.regen.timing import curve_lower_bound_s
     from postproc.sim import simulate
 
     sim = simulate(items_in, profile)
-    line = sim.path.line.astype(np.int64)
+    path = sim.path
+    line = path.line.astype(np.int64)
     ok = line >= 0
-    per_line = np.bincount(line[ok], weights=sim.seg_time_s[ok])
+    size = int(line.max(initial=0)) + 1
+    per_line = np.bincount(line[ok], weights=sim.seg_time_s[ok], minlength=size)
+    idx = np.arange(len(line))[ok]
+    first = np.full(size, len(line))
+    last = np.full(size, -1)
+    np.minimum.at(first, line[ok], idx)
+    np.maximum.at(last, line[ok], idx)
+    stop = np.append(np.asarray(path.stop_before, bool), True)    # at rest before seg i
     saved = 0.0
     for _src, sp, _out, feed, lines in log:
-        lines = np.asarray(lines, dtype=np.int64)
-        lines = lines[(lines >= 0) & (lines < len(per_line))]
-        t_piece = float(per_line[np.unique(lines)].sum())
+        lines = np.unique(np.asarray(lines, dtype=np.int64))
+        lines = lines[(lines >= 0) & (lines < size)]
+        seen = lines[last[lines] >= 0]
+        if not seen.size:
+            continue
+        t_piece = float(per_line[seen].sum())
+        a, b = int(first[seen].min()), int(last[seen].max())
         F = min(feed, profile.max_feed_mm_min) / 60.0
-        saved += t_piece - min(t_piece, curve_lower_bound_s(sp, feed, profile, v_start=F, v_end=F))
+        t_opt = curve_lower_bound_s(sp, feed, profile, v_start=0.0 if stop[a] else F,
+                                    v_end=0.0 if stop[b + 1] else F)
+        saved += t_piece - min(t_piece, t_opt)
     return saved
 
 
