@@ -18,8 +18,10 @@ of its fitted curve under the feed and acceleration limits:
 LB = T_input - sum_pieces (T_input,piece - T_opt,piece), with T_input,piece the
 time the input program spends on the piece's own moves, as the program runs
 them, and T_opt,piece the curve's traversal from rest where the program is at
-rest before the piece, else entered at up to the feed, and the same at its end;
-no more than T_input,piece), each time's ratio to LB, and the largest chord
+rest before the piece -- a rapid, a stopping block: every output stops there too --
+else entered at the profile's corner speed for the angle where the curve meets the
+program's previous move (blocks as long as the model likes), and the same at its
+end; no more than T_input,piece), each time's ratio to LB, and the largest chord
 error and deviation of the corner-aware output.  (Both terms are taken as the
 program runs the piece: a piece that the program enters at speed gains nothing
 from the start-up it would pay rest to rest.)
@@ -152,9 +154,7 @@ def lower_bound_saving_s(items_in: list, log: list, profile) -> float:
     """sum over the logged pieces of T_input,piece - T_opt,piece (module docstring):
     T_input,piece from one simulation of the input program (the time of the segments
     whose source line is one of the piece's), T_opt,piece the curve's time-optimal
-    traversal (``curve_lower_bound_s``) from rest where the program is at rest before
-    the piece (a rapid, a stopping block: outside the piece, so every output stops
-    there too), else entered at up to the feed, and the same at its end."""
+    traversal (``curve_lower_bound_s``) entered at :func:`_joint_speed` and left at it."""
     from postproc.regen.timing import curve_lower_bound_s
     from postproc.sim import simulate
 
@@ -180,10 +180,27 @@ def lower_bound_saving_s(items_in: list, log: list, profile) -> float:
         t_piece = float(per_line[seen].sum())
         a, b = int(first[seen].min()), int(last[seen].max())
         F = min(feed, profile.max_feed_mm_min) / 60.0
-        t_opt = curve_lower_bound_s(sp, feed, profile, v_start=0.0 if stop[a] else F,
-                                    v_end=0.0 if stop[b + 1] else F)
-        saved += t_piece - min(t_piece, t_opt)
+        _, d0 = sp.derivs(np.array([sp.domain[0]]), 1)
+        _, d1 = sp.derivs(np.array([sp.domain[1]]), 1)
+        v0 = 0.0 if stop[a] else _joint_speed(path.t_out[a - 1], d0[0], F, profile)
+        v1 = 0.0 if stop[b + 1] else _joint_speed(d1[0], path.t_in[b + 1], F, profile)
+        saved += t_piece - min(t_piece, curve_lower_bound_s(sp, feed, profile, v_start=v0, v_end=v1))
     return saved
+
+
+def _joint_speed(t_from: np.ndarray, t_to: np.ndarray, feed_mm_s: float, profile) -> float:
+    """Where a piece's curve meets the program's neighbouring move: the profile's corner
+    speed for the angle between the two tangents, with the corner's blocks taken as
+    long as the model likes (the largest speed any lengths give)."""
+    from postproc.sim.transitions import corner_speed_mm_s
+
+    na, nb = float(np.linalg.norm(t_from)), float(np.linalg.norm(t_to))
+    if na <= 0 or nb <= 0:
+        return feed_mm_s
+    alpha = float(np.arccos(np.clip(np.dot(t_from, t_to) / (na * nb), -1.0, 1.0)))
+    v = corner_speed_mm_s(np.array([1e3]), np.array([1e3]), np.array([alpha]), profile,
+                          feed_mm_s=feed_mm_s)
+    return float(min(feed_mm_s, float(np.asarray(v).ravel()[0])))
 
 
 def run_linuxcnc(name: str, outputs: dict, profile, tmp: Path) -> dict:
