@@ -19,9 +19,10 @@ LB = T_input - sum_pieces (T_input,piece - T_opt,piece), with T_input,piece the
 time the input program spends on the piece's own moves, as the program runs
 them, and T_opt,piece the curve's traversal from rest where the program is at
 rest before the piece -- a rapid, a stopping block: every output stops there too --
-else entered at the profile's corner speed for the angle where the curve meets the
-program's previous move (blocks as long as the model likes), and the same at its
-end; no more than T_input,piece), each time's ratio to LB, and the largest chord
+else entered at the profile's corner speed (blocks as long as the model likes) for
+the smallest angle any first segment with chord error <= E makes with the
+program's previous move, and the same at its end; no more than T_input,piece; the neighbouring moves are credited with what a
+faster joint can gain them), each time's ratio to LB, and the largest chord
 error and deviation of the corner-aware output.  (Both terms are taken as the
 program runs the piece: a piece that the program enters at speed gains nothing
 from the start-up it would pay rest to rest.)
@@ -150,11 +151,13 @@ def evaluate(name: str, items_in: list, profile, *, linuxcnc: bool, tmp: Path) -
     return row
 
 
-def lower_bound_saving_s(items_in: list, log: list, profile) -> float:
+def lower_bound_saving_s(items_in: list, log: list, profile, tol_mm: float = 0.01) -> float:
     """sum over the logged pieces of T_input,piece - T_opt,piece (module docstring):
     T_input,piece from one simulation of the input program (the time of the segments
     whose source line is one of the piece's), T_opt,piece the curve's time-optimal
-    traversal (``curve_lower_bound_s``) entered at :func:`_joint_speed` and left at it."""
+    traversal (``curve_lower_bound_s``) entered at :func:`_joint_speed` and left at it
+    (``tol_mm``: the chord tolerance E the outputs were regenerated with), plus what
+    the neighbouring moves can gain from a faster joint (:func:`_neighbour_gain_s`)."""
     from postproc.regen.timing import curve_lower_bound_s
     from postproc.sim import simulate
 
@@ -180,24 +183,67 @@ def lower_bound_saving_s(items_in: list, log: list, profile) -> float:
         t_piece = float(per_line[seen].sum())
         a, b = int(first[seen].min()), int(last[seen].max())
         F = min(feed, profile.max_feed_mm_min) / 60.0
-        _, d0 = sp.derivs(np.array([sp.domain[0]]), 1)
-        _, d1 = sp.derivs(np.array([sp.domain[1]]), 1)
-        v0 = 0.0 if stop[a] else _joint_speed(path.t_out[a - 1], d0[0], F, profile)
-        v1 = 0.0 if stop[b + 1] else _joint_speed(d1[0], path.t_in[b + 1], F, profile)
+        v0 = 0.0 if stop[a] else _joint_speed(sp, path.t_out[a - 1], True, F, profile, tol_mm)
+        v1 = 0.0 if stop[b + 1] else _joint_speed(sp, path.t_in[b + 1], False, F, profile, tol_mm)
         saved += t_piece - min(t_piece, curve_lower_bound_s(sp, feed, profile, v_start=v0, v_end=v1))
+        # the neighbouring moves gain too when a joint is passed faster than the input does
+        vj = sim.plan.v_junction
+        saved += _neighbour_gain_s(float(vj[a]), v0, F, profile.max_accel_mm_s2)
+        saved += _neighbour_gain_s(float(vj[b + 1]), v1, F, profile.max_accel_mm_s2)
     return saved
 
 
-def _joint_speed(t_from: np.ndarray, t_to: np.ndarray, feed_mm_s: float, profile) -> float:
-    """Where a piece's curve meets the program's neighbouring move: the profile's corner
-    speed for the angle between the two tangents, with the corner's blocks taken as
-    long as the model likes (the largest speed any lengths give)."""
+def _neighbour_gain_s(v_input: float, v_bound: float, feed_mm_s: float, accel_mm_s2: float) -> float:
+    """The most a neighbouring move can gain when its joint with the piece is passed at
+    ``v_bound`` instead of the input's ``v_input``: accelerating (or braking) at A
+    between the joint and the feed F from v_b rather than v_a saves
+    (v_b - v_a)(2F - v_a - v_b) / (2 A F)."""
+    if v_bound <= v_input or accel_mm_s2 <= 0 or feed_mm_s <= 0:
+        return 0.0
+    return (v_bound - v_input) * (2 * feed_mm_s - v_input - v_bound) / (2 * accel_mm_s2 * feed_mm_s)
+
+
+def _joint_speed(sp, t_nb: np.ndarray, at_start: bool, feed_mm_s: float, profile,
+                 tol_mm: float, samples: int = 160) -> float:
+    """An upper bound of the speed at which any output can pass the joint of a piece's
+    curve ``sp`` with the program's neighbouring move (unit direction ``t_nb``, the move
+    before the piece when ``at_start``): the profile's corner speed, with the corner's
+    blocks as long as the model likes, for the smallest angle that the neighbour can
+    make with a first (last) segment whose chord error on the curve is <= ``tol_mm``
+    (every output's segments are: guarantee 1).  The chords are sampled from the
+    joint to ``samples`` points along the curve; sampled chord errors are never above
+    the true ones, and the chord after each feasible one and the tangent (the limit
+    of the shortest chords) are candidates too, so no feasible direction is missed."""
     from postproc.sim.transitions import corner_speed_mm_s
 
-    na, nb = float(np.linalg.norm(t_from)), float(np.linalg.norm(t_to))
-    if na <= 0 or nb <= 0:
+    nb = float(np.linalg.norm(t_nb))
+    if nb <= 0:
         return feed_mm_s
-    alpha = float(np.arccos(np.clip(np.dot(t_from, t_to) / (na * nb), -1.0, 1.0)))
+    a, b = sp.domain
+    pts = sp(np.linspace(a, b, samples + 1))
+    if not at_start:
+        pts = pts[::-1]
+    p0, rest = pts[0], pts[1:]
+    d = rest - p0                                       # chord k: p0 -> rest[k]
+    L = np.linalg.norm(d, axis=1)
+    # chord error of chord k from the samples before its end: max distance to the line
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cr = np.linalg.norm(np.cross(d[None, :, :], d[:, None, :]), axis=2) / L[:, None]
+    cr = np.where(np.tri(samples, k=-1, dtype=bool), cr, 0.0)     # samples j < k only
+    err = np.nan_to_num(cr, nan=np.inf).max(axis=1)
+    ok = (err <= tol_mm) & (L > 0)
+    ok[1:] |= ok[:-1] & (L[1:] > 0)         # the chord ending between two samples: its
+    u = d[ok] / L[ok, None]                 # direction lies between theirs
+    _, t = sp.derivs(np.array([a if at_start else b]), 1)
+    nt = float(np.linalg.norm(t[0]))
+    if nt > 0:                              # the shortest chords: the tangent
+        u = np.vstack([u, (t[0] if at_start else -t[0]) / nt])
+    if not len(u):
+        return feed_mm_s
+    if not at_start:
+        u = -u                                          # travel direction into the joint
+    cos = (u @ (t_nb / nb)).clip(-1.0, 1.0)
+    alpha = float(np.arccos(cos.max()))
     v = corner_speed_mm_s(np.array([1e3]), np.array([1e3]), np.array([alpha]), profile,
                           feed_mm_s=feed_mm_s)
     return float(min(feed_mm_s, float(np.asarray(v).ravel()[0])))
