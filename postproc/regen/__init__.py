@@ -327,7 +327,7 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
     the other half's input moves included."""
     from ..fit import dump_curve, fit_run
     from .guarantees import check_run
-    from .split import sub_run
+    from .split import CONTEXT_VERTICES, sub_run
     from .timing import turning_angles
 
     feed = float(run.feed_mm_min or 0.0)
@@ -359,10 +359,9 @@ def _regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
             al = turning_angles(run.polyline)
             lo, hi = settings.min_run_moves, n - settings.min_run_moves
             k = lo + int(np.argmax(al[lo - 1:hi])) if hi > lo else n // 2
-            ctx = settings.judge == "context"
-            from .split import CONTEXT_VERTICES as c
-            halves = ((0, k, before, poly[k:k + c + 1] if ctx else None),
-                      (k, n, poly[max(0, k - c):k + 1] if ctx else None, after))
+            ctx, kv = settings.judge == "context", CONTEXT_VERTICES
+            halves = ((0, k, before, poly[k:k + kv + 1] if ctx else None),
+                      (k, n, poly[max(0, k - kv):k + 1] if ctx else None, after))
             for a, b, bef, aft in halves:
                 yield from _regen_piece(sub_run(run, a, b), settings, profile, stats, depth + 1,
                                         before=bef, after=aft, offers=offers)
