@@ -44,8 +44,11 @@ FAST_PATH_MARGIN = 0.005
 #: the same for a piece judged between its neighbouring moves (bound L/F: tighter)
 FAST_PATH_MARGIN_CONTEXT = 0.005
 #: refit moves per group of pieces (the unit of the group choice, postproc.regen.portfolio,
-#: and of --jobs); kept pieces longer than KEEP_INLINE_MOVES are groups of their own
-GROUP_MOVES = 16384
+#: and of --jobs); kept pieces longer than KEEP_INLINE_MOVES are groups of their own.
+#: 1024 (was 16384): the same bear relief output on three profiles, and a program that is
+#: one run (the bear: about 5k refit moves) spreads over the workers (--jobs 2: 31 -> 23 s);
+#: 1M-line finish --jobs 2 10.5 s / 260 MiB against 11.1 s / 331 MiB (docs/performance.md)
+GROUP_MOVES = 1024
 KEEP_INLINE_MOVES = 64
 #: default per-point time penalty of the corner-speed / optimal objectives (s)
 DEFAULT_PENALTY_S = 1e-4
