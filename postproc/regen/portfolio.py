@@ -3,8 +3,9 @@
 Objective auto picks each piece's chain by predicting that piece (alone or between
 its neighbouring input moves).  A program joins many pieces, and planners with a
 look-ahead window or a block-rate limit gain from fewer blocks over a whole
-stretch in ways no single piece shows: on the bear relief raster the per-piece
-choice came out 0.2-0.7 % slower than plain iso-chord or a 2-degree angle cap.
+stretch in ways no single piece shows (on the bear relief raster the per-piece
+choice alone came out 0.2-0.7 % slower than plain iso-chord or a 2-degree angle cap).
+Every refit piece offers, the halves of a piece that had to be split included.
 
 So each *group* of consecutive pieces of one run (the unit of ``--jobs``:
 :func:`batches`) is also assembled with every piece's alternative chains --
