@@ -17,15 +17,15 @@ the lower bound ``LB`` (every refit piece replaced by the time-optimal traversal
 of its fitted curve under the feed and acceleration limits:
 LB = T_input - sum_pieces (T_input,piece - T_opt,piece), with T_input,piece the
 time the input program spends on the piece's own moves, as the program runs
-them, and T_opt,piece the curve's traversal from rest where the program is at
-rest before the piece -- a rapid, a stopping block: every output stops there too --
-else entered at the profile's corner speed (blocks as long as the model likes) for
-the smallest angle any first segment with chord error <= E makes with the
-program's previous move, and the same at its end; no more than T_input,piece; the neighbouring moves are credited with what a
-faster joint can gain them), each time's ratio to LB, and the largest chord
-error and deviation of the corner-aware output.  (Both terms are taken as the
-program runs the piece: a piece that the program enters at speed gains nothing
-from the start-up it would pay rest to rest.)
+them, and T_opt,piece (at most T_input,piece) the curve's traversal from rest
+where the program is at rest before the piece -- a rapid, a stopping block: every
+output stops there too -- else entered at the profile's corner speed (blocks as
+long as the model likes) for the smallest angle any first segment with chord
+error <= E makes with the program's previous move, and the same at its end; the
+neighbouring moves are credited with what a faster joint can gain them), each
+time's ratio to LB, and the largest chord error and deviation of the corner-aware
+output.  (Both terms are taken as the program runs the piece: a piece that the
+program enters at speed gains nothing from the start-up it would pay rest to rest.)
 With ``--linuxcnc`` the programs are also run on the real LinuxCNC 2.9 planner
 (``bench/linuxcnc.py``) for the linuxcnc profiles.
 
@@ -145,7 +145,7 @@ def evaluate(name: str, items_in: list, profile, *, linuxcnc: bool, tmp: Path) -
         outputs[m] = items
     t_in = row["methods"]["input"]["time_s"]
     row["lower_bound_s"] = t_in - lower_bound_saving_s(items_in, log_stats.log if log_stats else [],
-                                                       profile)
+                                                       profile, RegenSettings().tolerance_mm)
     if linuxcnc and profile.planner == "linuxcnc":
         row["linuxcnc"] = run_linuxcnc(name, outputs, profile, tmp)
     return row
@@ -173,6 +173,8 @@ def lower_bound_saving_s(items_in: list, log: list, profile, tol_mm: float = 0.0
     np.minimum.at(first, line[ok], idx)
     np.maximum.at(last, line[ok], idx)
     stop = np.append(np.asarray(path.stop_before, bool), True)    # at rest before seg i
+    vj = sim.plan.v_junction
+    A = profile.max_accel_mm_s2
     saved = 0.0
     for _src, sp, _out, feed, lines in log:
         lines = np.unique(np.asarray(lines, dtype=np.int64))
@@ -187,9 +189,7 @@ def lower_bound_saving_s(items_in: list, log: list, profile, tol_mm: float = 0.0
         v1 = 0.0 if stop[b + 1] else _joint_speed(sp, path.t_in[b + 1], False, F, profile, tol_mm)
         saved += t_piece - min(t_piece, curve_lower_bound_s(sp, feed, profile, v_start=v0, v_end=v1))
         # the neighbouring moves gain too when a joint is passed faster than the input does
-        vj = sim.plan.v_junction
-        saved += _neighbour_gain_s(float(vj[a]), v0, F, profile.max_accel_mm_s2)
-        saved += _neighbour_gain_s(float(vj[b + 1]), v1, F, profile.max_accel_mm_s2)
+        saved += _neighbour_gain_s(float(vj[a]), v0, F, A) + _neighbour_gain_s(float(vj[b + 1]), v1, F, A)
     return saved
 
 
@@ -206,44 +206,39 @@ def _neighbour_gain_s(v_input: float, v_bound: float, feed_mm_s: float, accel_mm
 def _joint_speed(sp, t_nb: np.ndarray, at_start: bool, feed_mm_s: float, profile,
                  tol_mm: float, samples: int = 160) -> float:
     """An upper bound of the speed at which any output can pass the joint of a piece's
-    curve ``sp`` with the program's neighbouring move (unit direction ``t_nb``, the move
+    curve ``sp`` with the program's neighbouring move (direction ``t_nb``, the move
     before the piece when ``at_start``): the profile's corner speed, with the corner's
     blocks as long as the model likes, for the smallest angle that the neighbour can
     make with a first (last) segment whose chord error on the curve is <= ``tol_mm``
-    (every output's segments are: guarantee 1).  The chords are sampled from the
-    joint to ``samples`` points along the curve; sampled chord errors are never above
-    the true ones, and the chord after each feasible one and the tangent (the limit
-    of the shortest chords) are candidates too, so no feasible direction is missed."""
+    (every output's segments are: guarantee 1).  Candidate segments join the joint to
+    ``samples`` points along the curve (chord errors by
+    :func:`postproc.regen.chord.chord_error`, never above the true ones); the one
+    after each feasible candidate and the tangent (the limit of the shortest ones)
+    count too, so no feasible direction is missed."""
+    from postproc.regen.chord import chord_error
     from postproc.sim.transitions import corner_speed_mm_s
 
     nb = float(np.linalg.norm(t_nb))
     if nb <= 0:
         return feed_mm_s
     a, b = sp.domain
-    pts = sp(np.linspace(a, b, samples + 1))
-    if not at_start:
-        pts = pts[::-1]
-    p0, rest = pts[0], pts[1:]
-    d = rest - p0                                       # chord k: p0 -> rest[k]
+    end = a if at_start else b
+    u = np.linspace(end, b if at_start else a, samples + 1)[1:]
+    joint = np.full(samples, end)
+    err = chord_error(sp, joint, u) if at_start else chord_error(sp, u, joint)
+    p0, d1 = sp.derivs(np.array([end]), 1)
+    d = sp(u) - p0[0] if at_start else p0[0] - sp(u)      # travel direction of each segment
     L = np.linalg.norm(d, axis=1)
-    # chord error of chord k from the samples before its end: max distance to the line
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cr = np.linalg.norm(np.cross(d[None, :, :], d[:, None, :]), axis=2) / L[:, None]
-    cr = np.where(np.tri(samples, k=-1, dtype=bool), cr, 0.0)     # samples j < k only
-    err = np.nan_to_num(cr, nan=np.inf).max(axis=1)
     ok = (err <= tol_mm) & (L > 0)
-    ok[1:] |= ok[:-1] & (L[1:] > 0)         # the chord ending between two samples: its
-    u = d[ok] / L[ok, None]                 # direction lies between theirs
-    _, t = sp.derivs(np.array([a if at_start else b]), 1)
-    nt = float(np.linalg.norm(t[0]))
-    if nt > 0:                              # the shortest chords: the tangent
-        u = np.vstack([u, (t[0] if at_start else -t[0]) / nt])
-    if not len(u):
+    ok[1:] |= ok[:-1] & (L[1:] > 0)         # the segment ending between two candidates: its
+    dirs = [d[ok] / L[ok, None]]            # direction lies between theirs
+    nt = float(np.linalg.norm(d1[0]))
+    if nt > 0:
+        dirs.append(d1[:1] / nt)            # the shortest segments: the tangent
+    dirs = np.vstack(dirs)
+    if not len(dirs):
         return feed_mm_s
-    if not at_start:
-        u = -u                                          # travel direction into the joint
-    cos = (u @ (t_nb / nb)).clip(-1.0, 1.0)
-    alpha = float(np.arccos(cos.max()))
+    alpha = float(np.arccos(np.clip(dirs @ (t_nb / nb), -1.0, 1.0).max()))
     v = corner_speed_mm_s(np.array([1e3]), np.array([1e3]), np.array([alpha]), profile,
                           feed_mm_s=feed_mm_s)
     return float(min(feed_mm_s, float(np.asarray(v).ravel()[0])))
