@@ -258,7 +258,7 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                                                 "the check")
             if budget is not None or settings.regen.points != "original":
                 executed = certify(src, out.temp_path, settings, emit, profile, report, budget,
-                                   slack_mm=3 ** 0.5 * dialect.resolution_mm("mm"))
+                                   slack_mm=_slack_mm(dialect, writer))
         check_resolution(dialect, settings.regen, tuple(getattr(writer, "units_seen", ())),
                          settings.dialect_config)
         out.commit()
@@ -269,7 +269,14 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                       verified=report is not None, report=report,
                       warnings=tuple(dict.fromkeys(
                           tuple(writer.warnings) + tuple(program.warnings)
-                          + ((budget.warning,) if budget and budget.warning else ()))),
+                          + ((budget.warning,) if budget and budget.warning else ())
+                          + ((executed.warning,) if executed and executed.warning else ()))),
                       executed=executed, budget=budget,
                       seconds=time.perf_counter() - t0,
                       notes=multi.notes(settings.regen.points) if multi is not None else ())
+
+
+def _slack_mm(dialect, writer) -> float:
+    """Rounding of any posted point: the half-diagonal of the coarsest unit written."""
+    units = tuple(getattr(writer, "units_seen", ())) or ("mm",)
+    return 3 ** 0.5 * max(dialect.resolution_mm(u) for u in units)

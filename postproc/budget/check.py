@@ -38,10 +38,30 @@ class ExecutedBound:
     rule: str                        # "linuxcnc model" | "additive"
     tolerance_mm: float | None = None
     slack_mm: float = 0.0            # the output resolution (rounding of any posted point)
+    program_blend_mm: float | None = None  # the largest G64 P the input itself sets (kept)
+    own_bound_mm: float | None = None  # the bound of repost's part: CL deviation + P + Q written
 
     @property
     def ok(self) -> bool:
-        return self.tolerance_mm is None or self.bound_mm <= self.tolerance_mm + self.slack_mm + 1e-9
+        """Within ``T + slack``; where the input's own ``G64 P`` already exceeds ``T``
+        (the programmer's choice, kept as written) only repost's part is held to ``T``."""
+        if self.tolerance_mm is None:
+            return True
+        limit = self.tolerance_mm + self.slack_mm + 1e-9
+        if self.bound_mm <= limit:
+            return True
+        return (self.program_blend_mm is not None and self.program_blend_mm > self.tolerance_mm
+                and self.own_bound_mm is not None and self.own_bound_mm <= limit)
+
+    @property
+    def warning(self) -> str | None:
+        """Said when the bound exceeds ``T`` because of the input's own ``G64 P``."""
+        if self.tolerance_mm is None or self.program_blend_mm is None or not self.ok \
+                or self.bound_mm <= self.tolerance_mm + self.slack_mm + 1e-9:
+            return None
+        return (f"the input sets its own G64 P{self.program_blend_mm:g} (kept as written): the "
+                f"executed path may leave the input by {self.bound_mm:.4f} mm there, above "
+                f"--tolerance {self.tolerance_mm:g}; repost's own part stays within it")
 
     def summary(self) -> str:
         if self.blend_mm is None:
@@ -62,6 +82,8 @@ class ExecutedBound:
         t = self.tolerance_mm
         if self.bound_mm <= t + 1e-9:
             return f" <= {t:g}"
+        if self.ok and self.bound_mm > t + self.slack_mm + 1e-9:
+            return f" > {t:g} by the input's own G64 P{self.program_blend_mm:g}"
         if self.ok:
             return f" <= {t:g} + {self.slack_mm:.6f} output rounding"
         return f" > {t:g}"
@@ -92,13 +114,31 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
     additive = cl_deviation_mm + p + (q or 0.0)
     if not model_bounds(profile):
         return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm)
-    ref = feed_segments(from_items(read_program(input_path, read_settings).items))
+    inp = from_items(read_program(input_path, read_settings).items)
+    own = _program_blend_mm(inp)
+    if own is not None:
+        additive = cl_deviation_mm + max(p, own) + (max(q, own) if q is not None else 0.0)
+    ref = feed_segments(inp)
     out = from_items(read_program(output_path, ReadSettings()).items)
     model = executed_deviation_mm(out, replace(profile, corner_tolerance_mm=p), g, ref) + TRACE_MARGIN_MM
     rule = "linuxcnc model" if lcnc else f"{profile.transition} model"
     if model < additive:
-        return ExecutedBound(cl_deviation_mm, blend_mm, q, model, rule, tolerance_mm, slack_mm)
-    return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm)
+        bound = model
+    else:
+        rule, bound = "additive", additive
+    return ExecutedBound(cl_deviation_mm, blend_mm, q, bound, rule, tolerance_mm, slack_mm,
+                         program_blend_mm=own, own_bound_mm=cl_deviation_mm + p + (q or 0.0))
+
+
+def _program_blend_mm(path) -> float | None:
+    """The largest ``G64 P`` the program itself sets over its feed moves (None: none)."""
+    import numpy as np
+
+    from ..sim.path import RAPID
+
+    tol = path.tolerance_mm[path.kind != RAPID] if len(path) else path.tolerance_mm
+    tol = tol[~np.isnan(tol)]
+    return float(tol.max()) if tol.size else None
 
 
 def check_executed(bound: ExecutedBound, file: str) -> None:

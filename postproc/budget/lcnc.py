@@ -138,7 +138,8 @@ def executed_points(path, profile, g64: G64, *, step_mm: float = 0.05,
         t = np.linspace(t0, max(t0, t1), m)[:, None]
         out.append(a + t * (b - a))
     for j, kk in enumerate(k):
-        if d[j] > 0 and alpha[j] > 1e-9:
+        # a reversal (alpha = pi) is an exact stop: the corner point itself, no arc
+        if d[j] > 0 and 1e-9 < alpha[j] < math.pi - 1e-9:
             out.append(_arc_samples(path.p1[kk], path.t_out[kk], path.t_in[kk + 1], float(d[j]),
                                     float(alpha[j]), arc_step_mm))
     return np.vstack(out) if out else np.zeros((0, 3))
