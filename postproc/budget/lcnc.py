@@ -86,7 +86,10 @@ def _arc_samples(v, u1, u2, d, alpha, step_mm):
     theta = (math.pi - alpha) / 2.0
     r = d * math.tan(theta)
     bis = u2 - u1
-    bis /= np.linalg.norm(bis)
+    nb = float(np.linalg.norm(bis))
+    if not (nb > 1e-12 and math.isfinite(r) and math.sin(theta) > 1e-12):
+        return np.asarray(v, dtype=float)[None, :]      # degenerate corner: the corner point
+    bis /= nb
     c = v + (r / math.sin(theta)) * bis
     ea, eb = (a - c) / r, (b - c) / r
     m = max(2, int(math.ceil(r * alpha / step_mm)) + 1)
