@@ -80,3 +80,19 @@ def test_program_own_g64_is_in_the_executed_path_bound(tmp_path, capsys):
     assert float(m.group(1)) >= 0.2, err    # the real planner: 0.207 (the model is within 1 %)
     assert "<= 0.01" not in m.group(2), err                 # no false claim
     assert "own G64 P0.5" in err, err                       # the warning says why
+
+
+def test_degenerate_corner_samples_its_corner_point():
+    """Tangents that agree although the corner angle says otherwise (nx_nurbs_fixed_contour:
+    RP901 ValueError from a NaN bisector) give the corner point, finite."""
+    import math
+
+    import numpy as np
+
+    from postproc.budget.lcnc import _arc_samples
+
+    v = np.array([1.0, 2.0, 3.0])
+    u = np.array([1.0, 0.0, 0.0])
+    for alpha in (1e-6, math.pi):
+        pts = _arc_samples(v, u, u.copy() if alpha < 1 else -u, 0.01, alpha, 0.001)
+        assert np.isfinite(pts).all()
