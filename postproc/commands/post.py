@@ -14,6 +14,7 @@ regeneration (``postproc.pipeline.parallel_regen``; order preserved).  With
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from ..errors import Code
 
@@ -202,8 +203,9 @@ def _spool_stdin(folder: str) -> str:
 def _post_one(args: argparse.Namespace, settings):
     """Post ``args.inputs[0]`` (``-``: standard input) to ``args.output`` (``-``:
     standard output); returns ``(result, lines)``, ``lines`` the prediction to print
-    (:func:`_prediction`).  With ``-o -`` the program is posted to a private temporary file
-    first, so the prediction can read it (printed on stderr, after the program)."""
+    (:func:`_prediction`).  With ``-o -`` (or a device or FIFO) the program is posted to a
+    private temporary file first, so the prediction can read it (printed on stderr, after
+    the program)."""
     from dataclasses import replace
 
     from ..emit.output import place, private_dir, resolve_target
@@ -213,11 +215,13 @@ def _post_one(args: argparse.Namespace, settings):
     predict = getattr(args, "predict", True) and not getattr(args, "quiet", False)
     with private_dir() as tmp:
         src = _spool_stdin(tmp) if args.inputs[0] == "-" else args.inputs[0]
-        out = f"{tmp}/stdout.nc" if args.output == "-" and predict else args.output
+        out = f"{tmp}/stdout.nc" if _streamed(args.output) and predict else args.output
         try:
+            if out != args.output and args.output != "-":
+                resolve_target(args.output, getattr(args, "force", False))  # RP503 unforced
             result = post_file(src, out, settings)
             if out != args.output:
-                place(out, resolve_target("-", True), True)
+                place(out, resolve_target(args.output, True), True)
         except ReposError as err:
             private = {src: "<stdin>"} if src != args.inputs[0] else {}
             if out != args.output:
@@ -228,6 +232,19 @@ def _post_one(args: argparse.Namespace, settings):
         shown = {"in_path": "<stdin>" if src != args.inputs[0] else result.in_path,
                  "out_path": args.output}
         return replace(result, **shown), lines
+
+
+def _streamed(output: str) -> bool:
+    """``-`` (stdout), a character device or a FIFO: an output that cannot be read back."""
+    import stat
+
+    if output == "-":
+        return True
+    try:
+        mode = os.stat(output).st_mode
+    except OSError:
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)
 
 
 def _public_names(err, names: dict[str, str]):
