@@ -214,10 +214,15 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
 
     program = _read(src, settings.read)
     multi = None
-    if profile is not None and profile.kinematics.has_rotary:   # 5-axis branch (issue 13)
+    # the 5-axis branch (issue 13): the machine of any --points (its default too, QA-6)
+    kin_profile = profile
+    if kin_profile is None and program.info.format == "apt":
+        kin_profile = load_machine(settings.machine, settings.machine_set, dialect=dialect,
+                                   needed=True)
+    if kin_profile is not None and kin_profile.kinematics.has_rotary:
         from . import pipeline_multiaxis
 
-        multi = pipeline_multiaxis.prepare(program, profile, dialect,
+        multi = pipeline_multiaxis.prepare(program, kin_profile, dialect,
                                            tolerance_mm=settings.regen.tolerance_mm)
     from .emit.writer import Emission
 

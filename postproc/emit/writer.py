@@ -292,13 +292,7 @@ class Writer(MotionWords):
         kinds = {e.kind for e in b.events} if b.events else _NO_KINDS
         if self.cap_open or self.smooth_on:
             self._scope_hooks(b, kinds)
-        if b.tool_vector is not None and any(
-                abs(a - c) > 1e-9 for a, c in zip(b.tool_vector, (0.0, 0.0, 1.0))):
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "a tool vector other than (0, 0, 1) needs machine kinematics, "
-                                  "and the machine profile has none", **where,
-                             hint="give a 5-axis machine: --machine gnc62-kmc400u, or --machine-set "
-                                  "kinematics.type=xyzac-trt (docs/kinematics.md); if an APT MSYS/ "
-                                  "flipped the tool axis, --apt-msys keep posts in the MCS")
+        _check_tool_vector(b.tool_vector, where)
         words: list[tuple[str, str]] = []
         if b.events and any(e.kind == "opaque" and e.code == "%" for e in b.events):
             # the closing tape mark: a second %, or one after motion
@@ -461,6 +455,7 @@ class Writer(MotionWords):
         if run.blocks is not None:
             first = run.blocks[0]
         where = {"file": self.info.file, "line": first.line, "source_line": first.text}
+        _check_tool_vector(run.modal.tool_vector, where)
         self._before_feed(where)
         words = self._motion_code("G1") + self._axes(first.target, run.modal.absolute, where,
                                                       force=False) + self._feed(first)
@@ -517,3 +512,15 @@ class Writer(MotionWords):
         self.pos_q = q[-1].tolist()
         self.pos_mm = [float(v) for v in pts_mm[-1]]
         return lines
+
+
+def _check_tool_vector(tool_vector, where: dict) -> None:
+    """RP501 for a tool vector other than (0, 0, 1): a plain XYZ program would drop the
+    tilt (a gouge); only the machine's kinematics (emit/multiaxis) can write it."""
+    if tool_vector is None or all(abs(a - c) <= 1e-9 for a, c in zip(tool_vector, (0.0, 0.0, 1.0))):
+        return
+    raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "a tool vector other than (0, 0, 1) needs "
+                     "machine kinematics, and the machine profile has none", **where,
+                     hint="give a 5-axis machine: --machine gnc62-kmc400u, or --machine-set "
+                          "kinematics.type=xyzac-trt (docs/kinematics.md); if an APT MSYS/ "
+                          "flipped the tool axis, --apt-msys keep posts in the MCS")
