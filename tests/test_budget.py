@@ -19,7 +19,8 @@ import pytest
 
 from postproc.budget.check import ExecutedBound
 from postproc.budget.distance import feed_segments, max_distance_mm, program_segments
-from postproc.budget.lcnc import G64, blend_reach_mm, executed_deviation_mm, max_reach_mm
+from postproc.budget.lcnc import (G64, blend_reach_mm, executed_bound_mm, executed_deviation_mm,
+                                  max_reach_mm)
 from postproc.parse import read_program, read_text
 from postproc.sim import load_profile, simulate_path
 from postproc.sim.naivecam import merge
@@ -94,6 +95,20 @@ def test_model_executed_deviation_matches_real_planner():
         assert r["exec_dev_mm"] <= m + 0.001, r
         worst = max(worst, abs(r["exec_dev_mm"] - m))
     assert worst <= 0.0015
+
+
+def test_executed_bound_covers_every_calibration_run():
+    """The bound the split and the check use (model + calibrated margin) is never exceeded
+    by the real planner on the family: 0 of 40 runs (with a flat +0.0003 mm, 8 were, by up
+    to 0.0006 mm at the 12-gon's 30 deg corners)."""
+    cache = _family_cache()
+    over = []
+    for r in FAMILY:
+        path, ref = cache[r["program"]]
+        bound = executed_bound_mm(path, PROFILE, G64(r["P_mm"], r["Q_mm"]), ref)
+        if r["exec_dev_mm"] > bound:
+            over.append((r["program"], r["P_mm"], r["Q_mm"], r["exec_dev_mm"], bound))
+    assert not over, over
 
 
 def test_model_time_follows_p_and_q_on_real_planner():

@@ -8,8 +8,8 @@ planner:
 * LinuxCNC (``planner = "linuxcnc"``, a dialect writing ``G64 P``): the posted
   program is read back, merged with ``Q`` (= P) and blended with the model's
   tangent arcs (:mod:`postproc.budget.lcnc`); the bound is the largest distance
-  of that executed path from the input plus the calibrated
-  :data:`~postproc.budget.split.TRACE_MARGIN_MM`, and never more than the
+  of that executed path from the input plus the calibrated margin
+  (:func:`~postproc.budget.lcnc.executed_bound_mm`), and never more than the
   additive ``CL deviation + P + Q``.
 * A profile whose transition rounds corners (``arc``, ``line``, ``spline``):
   the same with the profile's blend rule and no merge.
@@ -76,8 +76,7 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
     from ..parse.settings import ReadSettings
     from ..sim.path import from_items
     from .distance import feed_segments
-    from .lcnc import G64, executed_deviation_mm
-    from .split import TRACE_MARGIN_MM
+    from .lcnc import G64, executed_bound_mm
 
     from .split import model_bounds
 
@@ -94,7 +93,7 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
         return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm)
     ref = feed_segments(from_items(read_program(input_path, read_settings).items))
     out = from_items(read_program(output_path, ReadSettings()).items)
-    model = executed_deviation_mm(out, replace(profile, corner_tolerance_mm=p), g, ref) + TRACE_MARGIN_MM
+    model = executed_bound_mm(out, replace(profile, corner_tolerance_mm=p), g, ref)
     rule = "linuxcnc model" if lcnc else f"{profile.transition} model"
     if model < additive:
         return ExecutedBound(cl_deviation_mm, blend_mm, q, model, rule, tolerance_mm, slack_mm)

@@ -108,40 +108,64 @@ def model_path(path, profile, g64: G64):
     return path, prof
 
 
-def executed_points(path, profile, g64: G64, *, step_mm: float = 0.05,
-                    arc_step_mm: float = 0.005) -> np.ndarray:
-    """Sampled executed path (feed moves): merged lines with the model's blend arcs."""
+#: the real planner's executed deviation above the model's, calibrated on the family of
+#: tests/data/lcnc_blend_family.json (docs/method.md section 7): at most +0.00035 mm on
+#: every run whose corners turn by less than :data:`SHARP_CORNER_DEG` (S-curve, circles,
+#: Starlink pass), at most +0.00089 mm at the 12-gon's 30 deg corners; rounded up
+SMOOTH_MARGIN_MM = 0.0004
+SHARP_MARGIN_MM = 0.0009
+SHARP_CORNER_DEG = 10.0
+
+
+def executed_samples(path, profile, g64: G64, *, step_mm: float = 0.05,
+                     arc_step_mm: float = 0.005) -> tuple[np.ndarray, np.ndarray]:
+    """Sampled executed path (feed moves: merged lines with the model's blend arcs) and
+    each sample's calibrated margin: :data:`SHARP_MARGIN_MM` on the blend arc of a corner
+    turning by :data:`SHARP_CORNER_DEG` or more, :data:`SMOOTH_MARGIN_MM` elsewhere."""
     from ..sim.path import ARC, RAPID
     from .distance import arc_points, _plane_radius
 
     path, prof = model_path(path, profile, g64)
     n = len(path)
     if n == 0:
-        return np.zeros((0, 3))
+        return np.zeros((0, 3)), np.zeros(0)
     k, alpha, d = _corners(path, prof)
     d_in = np.zeros(n)                # blend length eaten at each segment's start / end
     d_out = np.zeros(n)
     d_out[k] = d
     d_in[k + 1] = d
-    out = []
+    out, margin = [], []
     for s in range(n):
         if path.kind[s] == RAPID:
             continue
         if path.kind[s] == ARC:
-            out.append(arc_points(path.center[s], _plane_radius(path, s), path.plane[s],
-                                  float(path.theta0[s]), float(path.sweep[s]), float(path.dz[s]),
-                                  1e-5))
-            continue
-        a, b, L = path.p0[s], path.p1[s], float(path.length[s])
-        t0, t1 = d_in[s] / L if L > 0 else 0.0, 1.0 - (d_out[s] / L if L > 0 else 0.0)
-        m = max(2, int(math.ceil(max(t1 - t0, 0.0) * L / step_mm)) + 1)
-        t = np.linspace(t0, max(t0, t1), m)[:, None]
-        out.append(a + t * (b - a))
+            pts = arc_points(path.center[s], _plane_radius(path, s), path.plane[s],
+                             float(path.theta0[s]), float(path.sweep[s]), float(path.dz[s]), 1e-5)
+        else:
+            a, b, L = path.p0[s], path.p1[s], float(path.length[s])
+            t0, t1 = d_in[s] / L if L > 0 else 0.0, 1.0 - (d_out[s] / L if L > 0 else 0.0)
+            m = max(2, int(math.ceil(max(t1 - t0, 0.0) * L / step_mm)) + 1)
+            t = np.linspace(t0, max(t0, t1), m)[:, None]
+            pts = a + t * (b - a)
+        out.append(pts)
+        margin.append(np.full(len(pts), SMOOTH_MARGIN_MM))
+    sharp = math.radians(SHARP_CORNER_DEG)
     for j, kk in enumerate(k):
         if d[j] > 0 and alpha[j] > 1e-9:
-            out.append(_arc_samples(path.p1[kk], path.t_out[kk], path.t_in[kk + 1], float(d[j]),
-                                    float(alpha[j]), arc_step_mm))
-    return np.vstack(out) if out else np.zeros((0, 3))
+            pts = _arc_samples(path.p1[kk], path.t_out[kk], path.t_in[kk + 1], float(d[j]),
+                               float(alpha[j]), arc_step_mm)
+            out.append(pts)
+            margin.append(np.full(len(pts), SHARP_MARGIN_MM if alpha[j] >= sharp
+                                  else SMOOTH_MARGIN_MM))
+    if not out:
+        return np.zeros((0, 3)), np.zeros(0)
+    return np.vstack(out), np.concatenate(margin)
+
+
+def executed_points(path, profile, g64: G64, *, step_mm: float = 0.05,
+                    arc_step_mm: float = 0.005) -> np.ndarray:
+    """Sampled executed path (feed moves): merged lines with the model's blend arcs."""
+    return executed_samples(path, profile, g64, step_mm=step_mm, arc_step_mm=arc_step_mm)[0]
 
 
 def max_reach_mm(path, profile, g64: G64) -> float:
@@ -158,3 +182,14 @@ def executed_deviation_mm(path, profile, g64: G64, reference, *, step_mm: float 
     from .distance import max_distance_mm
 
     return max_distance_mm(executed_points(path, profile, g64, step_mm=step_mm), *reference)
+
+
+def executed_bound_mm(path, profile, g64: G64, reference, *, step_mm: float = 0.05) -> float:
+    """The calibrated bound of the real planner's executed deviation from ``reference``:
+    the largest model distance plus its sample's margin (:func:`executed_samples`)."""
+    from .distance import distances_mm
+
+    pts, margin = executed_samples(path, profile, g64, step_mm=step_mm)
+    if pts.shape[0] == 0:
+        return 0.0
+    return float(np.max(distances_mm(pts, *reference) + margin))

@@ -9,8 +9,8 @@ naive-CAM merge ``Q = P`` on LinuxCNC).
   ``G64 P``): on the program's first :data:`PILOT_POINTS` CL points, the first
   CL tolerance ``E`` of :data:`E_FRACTIONS` whose sample, regenerated once at a
   guessed ``P`` (``T/2`` at ``E = T``), has a predicted executed-path bound
-  (:func:`postproc.budget.lcnc.executed_deviation_mm` plus
-  :data:`TRACE_MARGIN_MM`) within ``T``; where the guess does not fit, the
+  (:func:`postproc.budget.lcnc.executed_bound_mm`: the model's executed path plus the
+  calibrated margin) within ``T``; where the guess does not fit, the
   largest ``P`` of :func:`blend_grid` that does (bisection), regenerated and
   checked again.  "The points as programmed" compete only when the motion
   model (:func:`postproc.sim.simulate`) times their sample at the largest
@@ -34,11 +34,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-
-#: calibrated offset of the real planner's executed deviation above the model's
-#: (tests/data/lcnc_blend_family.json: median +0.00025 mm, docs/method.md section 7)
-TRACE_MARGIN_MM = 0.0003
-
 
 @dataclass(frozen=True)
 class Budget:
@@ -120,12 +115,12 @@ def bound_mm(out: list, profile, blend_mm: float, reference) -> float:
     """Predicted executed-path bound of regenerated ``out`` at blend tolerance P."""
     from ..sim.path import from_items
     from .distance import feed_segments, max_distance_mm
-    from .lcnc import G64, executed_deviation_mm
+    from .lcnc import G64, executed_bound_mm
 
     prof = replace(profile, corner_tolerance_mm=float(blend_mm))
     path = from_items(out)
     if model_bounds(prof):
-        return executed_deviation_mm(path, prof, G64(blend_mm), reference) + TRACE_MARGIN_MM
+        return executed_bound_mm(path, prof, G64(blend_mm), reference)
     a, b = feed_segments(path)
     return max_distance_mm(np.vstack([a, b]) if a.size else a, *reference) + blend_mm
 
