@@ -37,9 +37,11 @@ def src(tmp_path):
 
 
 def _summary(err: str) -> dict:
-    m = re.search(r"CL deviation ([0-9.]+) mm, (.*?), executed-path bound ([0-9.]+) mm", err)
+    m = re.search(r"CL deviation ([0-9.]+) mm(?: \(certified bound; measured ([0-9.]+) mm\))?, "
+                  r"(.*?), executed-path bound ([0-9.]+) mm", err)
     assert m, err
-    return {"cl": float(m.group(1)), "ctl": m.group(2), "bound": float(m.group(3))}
+    return {"cl": float(m.group(1)), "measured": m.group(2) and float(m.group(2)),
+            "ctl": m.group(3), "bound": float(m.group(4))}
 
 
 def test_tolerance_bounds_the_executed_path_and_writes_the_split(src, tmp_path, capsys):
@@ -91,3 +93,18 @@ def test_controller_tolerance_taking_all_of_t_is_said_once_and_explained(tmp_pat
     assert "corner tolerance 0.01 mm (profile fanuc-aicc) takes all of --tolerance 0.01 mm" in warn[0]
     assert "--cl-tolerance 0.01" in warn[0] and "raise --tolerance" in warn[0]
     assert "acceleration and jerk" not in err and "corner-aware kept every CL point" in err
+
+
+def test_summary_prints_the_measured_cl_deviation_beside_the_certified_bound(tmp_path, capsys):
+    """The README sample printed CL deviation 0.011 with an executed bound 0.0099: the CL
+    figure is the verifier's certified upper bound (refined only until it is below its limit
+    E + fit), the posted path is in fact 0.00999 mm from the input.  The summary prints both."""
+    sample = Path(__file__).resolve().parent.parent / "samples" / "s_lower_baseline_isochord_F15000.nc"
+    out = tmp_path / "out.ngc"
+    assert main([str(sample), "-o", str(out), "--dialect", "linuxcnc", "--points", "corner-aware",
+                 "--force"]) == 0
+    s = _summary(capsys.readouterr().err)
+    assert s["measured"] is not None
+    assert s["measured"] <= s["cl"] + 1e-6          # the bound bounds the measured value
+    assert s["measured"] <= 0.01 + 1e-6             # what the points really deviate
+    assert s["bound"] <= 0.01

@@ -38,6 +38,10 @@ class ExecutedBound:
     rule: str                        # "linuxcnc model" | "additive"
     tolerance_mm: float | None = None
     slack_mm: float = 0.0            # the output resolution (rounding of any posted point)
+    #: the symmetric distance of the posted path from the input, measured on samples every
+    #: 0.02 mm, where the model reads the output back; ``cl_deviation_mm`` is the verifier's
+    #: certified upper bound, refined only until it is below its limit (E + fit + rounding)
+    measured_cl_mm: float | None = None
 
     @property
     def ok(self) -> bool:
@@ -50,7 +54,9 @@ class ExecutedBound:
             ctl = f"controller tolerance P {self.blend_mm:g} mm"
             if self.naivecam_mm is not None:
                 ctl += f" (Q {self.naivecam_mm:g})"
-        return (f"CL deviation {self.cl_deviation_mm:.6f} mm, {ctl}, executed-path bound "
+        own = ("" if self.measured_cl_mm is None else
+               f" (certified bound; measured {self.measured_cl_mm:.6f} mm)")
+        return (f"CL deviation {self.cl_deviation_mm:.6f} mm{own}, {ctl}, executed-path bound "
                 f"{self.bound_mm:.6f} mm{self._limit()} ({self.rule})")
 
     def _limit(self) -> str:
@@ -95,9 +101,33 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
     out = from_items(read_program(output_path, ReadSettings()).items)
     model = executed_bound_mm(out, replace(profile, corner_tolerance_mm=p), g, ref)
     rule = "linuxcnc model" if lcnc else f"{profile.transition} model"
+    own = measured_cl_mm(feed_segments(out), ref)
     if model < additive:
-        return ExecutedBound(cl_deviation_mm, blend_mm, q, model, rule, tolerance_mm, slack_mm)
-    return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm)
+        return ExecutedBound(cl_deviation_mm, blend_mm, q, model, rule, tolerance_mm, slack_mm, own)
+    return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm,
+                         own)
+
+
+def measured_cl_mm(out, reference, *, step_mm: float = 0.02) -> float:
+    """The symmetric distance of two feed paths, ``(a, b)`` segments each, on samples every
+    ``step_mm`` (vertices included): what the verifier's certified bound bounds."""
+    return max(_sampled_distance_mm(out, reference, step_mm), _sampled_distance_mm(reference, out, step_mm))
+
+
+def _sampled_distance_mm(segments, reference, step_mm: float) -> float:
+    """Largest distance of ``segments`` sampled every ``step_mm`` from ``reference``."""
+    import numpy as np
+
+    from .distance import max_distance_mm
+
+    a, b = segments
+    if a.shape[0] == 0:
+        return 0.0
+    n = np.maximum(1, np.ceil(np.linalg.norm(b - a, axis=1) / step_mm).astype(np.int64))
+    seg = np.repeat(np.arange(a.shape[0]), n)
+    t = (np.arange(seg.shape[0]) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+    pts = np.vstack([a[seg] + t[:, None] * (b - a)[seg], b[-1:]])
+    return max_distance_mm(pts, *reference)
 
 
 def check_executed(bound: ExecutedBound, file: str) -> None:
