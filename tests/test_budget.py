@@ -239,3 +239,15 @@ def test_plan_regenerates_the_chosen_candidate_once(monkeypatch):
                tolerance_mm=0.01, writes_blend=True, fixed_blend_mm=None, p_step_mm=0.001)
     assert calls["regen"] == 1 and calls["bound"] <= 5, calls
     assert (b.cl_mm, b.blend_mm) == (0.01, 0.005) and b.predicted_dev_mm <= 0.01
+
+
+def test_recorded_benchmark_keeps_the_executed_path_within_its_bound():
+    """bench/results/tolerance.json (real planner, ``--tolerance 0.01``): every case's
+    executed deviation is within the bound the post printed and within 0.0105 mm."""
+    rows = json.loads((REPO / "bench" / "results" / "tolerance.json").read_text())
+    assert {r["case"].split()[0] for r in rows} >= {"S-curve", "ellipse", "heart", "bear"}
+    for r in rows:
+        m = re.search(r"executed-path bound ([0-9.]+) mm", " ".join(r["repost"]["summary"]))
+        assert m, r["case"]
+        assert r["repost"]["exec_dev_mm"] <= float(m.group(1)) <= 0.01, r["case"]
+        assert r["repost"]["exec_dev_mm"] <= 0.0105, r["case"]
