@@ -39,8 +39,8 @@ class ExecutedBound:
     tolerance_mm: float | None = None
     slack_mm: float = 0.0            # the output resolution (rounding of any posted point)
     #: the symmetric distance of the posted path from the input, measured on samples every
-    #: 0.02 mm, where the model reads the output back; ``cl_deviation_mm`` is the verifier's
-    #: certified upper bound, refined only until it is below its limit (E + fit + rounding)
+    #: 0.05 mm where the certified ``cl_deviation_mm`` (refined by the verifier only until it
+    #: is below its limit, E + fit + rounding) is above the executed-path bound
     measured_cl_mm: float | None = None
 
     @property
@@ -101,14 +101,17 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
     out = from_items(read_program(output_path, ReadSettings()).items)
     model = executed_bound_mm(out, replace(profile, corner_tolerance_mm=p), g, ref)
     rule = "linuxcnc model" if lcnc else f"{profile.transition} model"
-    own = measured_cl_mm(feed_segments(out), ref)
+    bound = min(model, additive)
+    # the certified CL figure above the executed bound asks why: measure it (not otherwise,
+    # it costs about as much as the model's path)
+    own = measured_cl_mm(feed_segments(out), ref) if cl_deviation_mm > bound else None
     if model < additive:
         return ExecutedBound(cl_deviation_mm, blend_mm, q, model, rule, tolerance_mm, slack_mm, own)
     return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm,
                          own)
 
 
-def measured_cl_mm(out, reference, *, step_mm: float = 0.02) -> float:
+def measured_cl_mm(out, reference, *, step_mm: float = 0.05) -> float:
     """The symmetric distance of two feed paths, ``(a, b)`` segments each, on samples every
     ``step_mm`` (vertices included): what the verifier's certified bound bounds."""
     return max(_sampled_distance_mm(out, reference, step_mm), _sampled_distance_mm(reference, out, step_mm))
