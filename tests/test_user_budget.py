@@ -56,3 +56,31 @@ def test_inch_program_iso_chord_on_fanuc_is_not_refused_for_its_own_rounding(tmp
     err = capsys.readouterr().err
     assert "RP702" not in err, err
     assert rc == 0
+
+
+#: a program that sets its own LinuxCNC blend tolerance (G64 P0.5, as 3D_Chips.ngc's
+#: G64P.1 does) before a zigzag of short moves
+OWN_G64 = "G21 G90 G17\nG64 P0.5\nG0 X0 Y0 Z1\nG1 Z0 F6000\n" + "".join(
+    f"G1 X{i:.3f} Y{1.0 if i % 2 else 0.0:.3f}\n" for i in range(1, 60)) + "G0 Z5\nM2\n"
+
+
+@pytest.mark.xfail(strict=True, reason="budget/check.py executed_bound: the additive bound uses only "
+                                       "the P repost writes, not the program's own later G64 P0.5; "
+                                       "it claims 0.002 mm, LinuxCNC's planner runs 0.21 mm off")
+def test_program_own_g64_is_in_the_executed_path_bound(tmp_path, capsys):
+    """repost writes G64 P0.001 on line 1 and keeps the program's G64 P0.5 on line 3, which
+    the controller obeys from then on: the executed path may be 0.5 mm off (LinuxCNC 2.9's
+    real planner: 0.207 mm).  A post that claims ``executed-path bound ... <= 0.01`` is false:
+    it must refuse (RP702) or not leave a blend tolerance above --tolerance in force."""
+    src = tmp_path / "own.ngc"
+    src.write_text(OWN_G64)
+    out = tmp_path / "out.ngc"
+    rc = main([str(src), "--dialect", "linuxcnc", "--points", "corner-aware", "-o", str(out)])
+    err = capsys.readouterr().err
+    if rc == 0:
+        import re
+
+        ps = [float(m) for m in re.findall(r"^G64 P([0-9.]+)", out.read_text(), re.M)]
+        assert max(ps) <= 0.01, f"claims {err.splitlines()[-3:]} but leaves G64 P{max(ps)} in force"
+    else:
+        assert rc == 1 and "RP702" in err
