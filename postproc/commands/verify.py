@@ -110,6 +110,44 @@ def _added_end(args) -> str:
     return "" if not code else " ".join(canon(w) for w in code.split())
 
 
+def _blend_groups(path, fmt: str, dialect: str, codes: frozenset) -> list:
+    """The event-group keys of the lone blend blocks (``codes``, e.g. ``G64``) before the
+    first move of ``path``."""
+    from ..parse import read_program
+    from ..parse.settings import ReadSettings
+    from ..verify.records import event_key
+
+    out = []
+    for item in read_program(path, ReadSettings(format=fmt, input_dialect=dialect)).items:
+        if getattr(item, "is_motion", False):
+            break
+        events = getattr(item, "events", ())
+        if len(events) == 1 and events[0].kind == "gcode" and events[0].code.upper() in codes:
+            out.append((event_key(events[0], frozenset(), frozenset()),))
+    return out
+
+
+def _added_blend(args, limit_mm: float) -> tuple:
+    """The blend block a post writes (LinuxCNC ``G64 P``, ``Writer._blend``), as the post's
+    own check expects it (``verify_settings_for``'s ``added_groups``): OUT's first lone
+    blend block before its first move, when IN has no block equal to it there and its
+    tolerance words are within the path limit (a post never writes a larger one)."""
+    import re
+
+    from ..dialects import available, get_dialect
+
+    codes = frozenset(get_dialect(n).blend.split()[0].upper() for n, _ in available()
+                      if get_dialect(n).blend)
+    if not codes:
+        return ()
+    theirs = _blend_groups(args.output, args.output_format, args.output_dialect, codes)
+    if not theirs or theirs[0] in _blend_groups(args.input, args.input_format,
+                                                 args.input_dialect, codes):
+        return ()
+    words = [float(v) for v in re.findall(r"[PQ]\s*([-+]?(?:\d+\.?\d*|\.\d+))", theirs[0][0][1])]
+    return (theirs[0],) if all(0 <= v <= limit_mm for v in words) else ()
+
+
 def _dialect_of(name):
     from ..dialects import get_dialect
     from ..errors import ReposError
@@ -166,7 +204,8 @@ def run(args: argparse.Namespace) -> int:
             if v is not None:
                 limits[key] = v
         settings = VerifySettings(**limits, **_source_rules(a, args),
-                                  added_end_code=_added_end(args))
+                                  added_end_code=_added_end(args),
+                                  added_groups=_added_blend(args, limits["max_distance_mm"]))
         report = verify_programs(a, b, settings)
     except ReposError as err:
         print(err.format(), file=sys.stderr)
