@@ -108,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
           "--dialect linuxcnc --points corner-aware (the report view shows repost's summary).")
     if args.no_check:
         return 0
-    return _check(macro)
+    return _check(macro.absolute())     # the check runs in a temporary folder
 
 
 def _check(macro: Path) -> int:
