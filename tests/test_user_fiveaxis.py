@@ -1,0 +1,50 @@
+"""5-axis CL input as a CAM engineer posts it (found by QA).
+
+A CL file whose tool is tilted on a run of GOTOs must never come out as 3-axis
+G-code that silently drops the tilt: either it goes through the machine's
+kinematics (rotary words) or the post is refused with RP501 (docs/kinematics.md).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from postproc.cli import main
+
+#: three GOTOs tilted 45 degrees about X: a run of G1 moves with one tool vector
+TILTED_RUN = """\
+PARTNO/TEST
+UNITS/MM
+LOADTL/1
+SPINDL/5000,RPM,CLW
+RAPID
+GOTO/0,0,50,0,0,1
+FEDRAT/1000,MMPM
+GOTO/0,0,10,0,0,1
+GOTO/10,0,10,0,-0.7071068,0.7071068
+GOTO/20,0,10,0,-0.7071068,0.7071068
+GOTO/30,0,10,0,0,1
+END
+"""
+
+
+@pytest.mark.xfail(strict=True, reason="emit/writer.py Writer._run never checks Run.tool_vector "
+                                       "(only _block does): a tilted run is written as plain XYZ")
+@pytest.mark.parametrize("dialect", ["fanuc", "linuxcnc", "rs274"])
+def test_tilted_run_without_kinematics_is_refused_not_flattened(dialect, tmp_path, capsys):
+    src = tmp_path / "five.apt"
+    src.write_text(TILTED_RUN)
+    out = tmp_path / "five.nc"
+    rc = main([str(src), "--dialect", dialect, "-o", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 1 and "RP501" in err, f"posted as 3-axis:\n{out.read_text() if out.exists() else ''}"
+    assert not out.exists()
+
+
+def test_tilted_run_with_kinematics_gets_rotary_words(tmp_path, capsys):
+    """The same program with a 5-axis machine: A45 on the tilted moves (the good path)."""
+    src = tmp_path / "five.apt"
+    src.write_text(TILTED_RUN)
+    out = tmp_path / "five.nc"
+    assert main([str(src), "--dialect", "fanuc", "--machine", "gnc62-kmc400u", "-o", str(out)]) == 0
+    assert "A45." in out.read_text()
