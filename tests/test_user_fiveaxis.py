@@ -48,3 +48,20 @@ def test_tilted_run_with_kinematics_gets_rotary_words(tmp_path, capsys):
     out = tmp_path / "five.nc"
     assert main([str(src), "--dialect", "fanuc", "--machine", "gnc62-kmc400u", "-o", str(out)]) == 0
     assert "A45." in out.read_text()
+
+
+@pytest.mark.xfail(strict=True, reason="parse/ G-code reader: G43.4 (Fanuc RTCP, the dialect's tcp_on) "
+                                       "is RP110 unknown G code, so repost cannot read its own output")
+@pytest.mark.parametrize("command", ["analyze", "parse"])
+def test_repost_reads_its_own_fanuc_5axis_output(command, tmp_path, capsys):
+    """``repost compare IN OUT`` / ``analyze OUT`` after a 5-axis Fanuc post (README:
+    ``repost PART.cls --dialect fanuc --machine gnc62-kmc400u``) failed on the first block
+    repost wrote itself, ``G43.4 H01``."""
+    src = tmp_path / "five.apt"
+    src.write_text(TILTED_RUN)
+    out = tmp_path / "five.nc"
+    assert main([str(src), "--dialect", "fanuc", "--machine", "gnc62-kmc400u", "-o", str(out)]) == 0
+    capsys.readouterr()
+    rc = main([command, str(out)])
+    err = capsys.readouterr().err
+    assert "RP110" not in err and rc == 0, err
