@@ -13,8 +13,6 @@ from postproc.cli import main
 SAMPLE = Path(__file__).resolve().parents[1] / "samples" / "s_lower_baseline_isochord_F15000.nc"
 
 
-@pytest.mark.xfail(strict=True, reason="commands/post.py _post_one posts straight into the device; "
-                                       "_prediction then cannot re-read it and says 'program too large'")
 def test_post_to_dev_null_still_predicts(capsys):
     """``-o /dev/null --force`` (a dry run: "what would I save?") prints the same prediction
     as a post to a file or ``-o -``, not "not computed (program too large ...)" for a
@@ -25,7 +23,6 @@ def test_post_to_dev_null_still_predicts(capsys):
     assert "predicted machining time 2.439 s -> 2.439 s" in err
 
 
-@pytest.mark.xfail(strict=True, reason="same as /dev/null: a FIFO output loses the prediction")
 def test_post_to_a_fifo_still_predicts(tmp_path, capsys):
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
