@@ -60,10 +60,13 @@ def use(on: bool) -> Iterator[None]:
 
 
 class kernel:
-    """A loop kernel compiled on first use (see module docstring)."""
+    """A loop kernel compiled on first use (see module docstring).  ``uses``: other
+    kernels it calls by their function's name (compiled first; inside the compiled
+    kernel the name is the compiled callee, so one loop body serves both)."""
 
-    def __init__(self, fn: Callable) -> None:
+    def __init__(self, fn: Callable, uses: tuple["kernel", ...] = ()) -> None:
         self.fn = fn
+        self.uses = uses
         self._compiled: Callable | None = None
         self.__doc__ = fn.__doc__
 
@@ -71,7 +74,17 @@ class kernel:
         if not enabled():
             return None
         if self._compiled is None:
-            self._compiled = _numba().njit(cache=True, nogil=True)(self.fn)
+            fn = self.fn
+            if self.uses:
+                import types
+
+                glob = dict(fn.__globals__)
+                glob.update({k.fn.__name__: k.get() for k in self.uses})
+                fn = types.FunctionType(fn.__code__, glob, fn.__name__, fn.__defaults__,
+                                        fn.__closure__)
+                fn.__qualname__ = self.fn.__qualname__
+                fn.__module__ = self.fn.__module__
+            self._compiled = _numba().njit(cache=True, nogil=True)(fn)
         return self._compiled
 
 

@@ -105,3 +105,63 @@ def test_new_knots_match_the_median_loop():
             if hi - lo > width:
                 ref.append(cand)
         assert np.array_equal(_new_knots(knots, spans, u, width), np.array(ref))
+
+
+@needs_numba
+def test_optimal_chain_identical_on_both_paths():
+    """The compiled relaxation of the corner-aware DP (regen.optimal._dp_step_loop) picks
+    the same chain as the numpy loop, on several feeds (different slow zones)."""
+    from _regen_helpers import s_curve_candidates
+    from postproc.regen.optimal import optimal_chain
+    from postproc.regen.timing import corner_speed_fn
+
+    for feed in (3000.0, 9000.0, 15000.0):
+        _sp, c, _s, prof, _l = s_curve_candidates(feed)
+        corner = corner_speed_fn(min(feed, prof.max_feed_mm_min) / 60.0)
+        chains = []
+        for on in (False, True):
+            with jit.use(on):
+                chains.append(optimal_chain(c, feed, prof, corner, 1e-4, chunk=37))
+        assert chains[0] == chains[1]
+        assert len(chains[0]) > 2
+
+
+@needs_numba
+def test_fit_steps_identical_on_both_paths():
+    """Normal equations, point projection and vertex distances of the refit: the
+    compiled kernels (postproc.fit.lsq) give the numpy values bit for bit."""
+    from postproc.fit.lsq import _vertex_dist, chord_params, initial_knots, project_params, solve_lsq
+    from postproc.fit import Spline
+
+    for seed in (1, 2, 3):
+        q = _raster_row(45, seed)
+        u = chord_params(q)
+        knots = initial_knots(u, 6)
+        got = []
+        for on in (False, True):
+            with jit.use(on):
+                ctrl = solve_lsq(q, u, knots, 3, 45e-6)
+                sp = Spline(3, knots, ctrl)
+                got.append((ctrl, project_params(sp, q, u), _vertex_dist(sp, q, u), sp(u)))
+        for a, b in zip(*got):
+            assert np.array_equal(a, b)
+
+
+def _twice_loop(x, out):
+    for i in range(x.shape[0]):
+        out[i] = 2.0 * x[i]
+
+
+def _quad_loop(x, out):
+    tmp = np.empty(x.shape[0])
+    _twice_loop(x, tmp)
+    _twice_loop(tmp, out)
+
+
+@needs_numba
+def test_kernel_calls_other_kernels():
+    """A kernel built with ``uses`` calls the compiled form of the kernels it names."""
+    k4 = jit.kernel(_quad_loop, uses=(jit.kernel(_twice_loop),))
+    out = np.empty(3)
+    k4.get()(np.array([1.0, 2.0, 3.0]), out)
+    assert out.tolist() == [4.0, 8.0, 12.0]

@@ -104,8 +104,55 @@ def _combine_loop(N, ctrl, base, out):
             out[i, c] = acc
 
 
+def _spans_loop(knots, degree, u, spans):
+    """Compiled form of :func:`find_spans` (binary search for ``searchsorted(side="right")``;
+    NaN sorts last, as in numpy)."""
+    nk = knots.shape[0]
+    n = nk - degree - 1
+    for i in range(u.shape[0]):
+        x = u[i]
+        if x != x:
+            lo = nk
+        else:
+            lo, hi = 0, nk
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if knots[mid] <= x:
+                    lo = mid + 1
+                else:
+                    hi = mid
+        spans[i] = min(max(lo - 1, degree), n - 1)
+
+
+def _points_loop(knots, degree, ctrl, u, out):
+    """Compiled form of :func:`_eval_poly` (degree >= 1): spans, basis, sums."""
+    m = u.shape[0]
+    spans = np.empty(m, np.int64)
+    _spans_loop(knots, degree, u, spans)
+    tri = np.empty((m, degree + 1, degree + 1))
+    _triangle_loop(knots, degree, u, spans, tri)
+    _combine_loop(tri[:, degree, :], ctrl, spans - degree, out)
+
+
+def _derivs2_loop(knots, degree, c0, c1, c2, u, o0, o1, o2):
+    """Compiled form of :meth:`Spline.derivs` to order 2 (degree >= 2): one basis triangle,
+    columns p, p-1, p-2 with the control points of the curve and its derivative curves."""
+    m = u.shape[0]
+    spans = np.empty(m, np.int64)
+    _spans_loop(knots, degree, u, spans)
+    tri = np.empty((m, degree + 1, degree + 1))
+    _triangle_loop(knots, degree, u, spans, tri)
+    base = spans - degree
+    _combine_loop(tri[:, degree, :degree + 1], c0, base, o0)
+    _combine_loop(tri[:, degree - 1, :degree], c1, base, o1)
+    _combine_loop(tri[:, degree - 2, :degree - 1], c2, base, o2)
+
+
 _TRIANGLE = kernel(_triangle_loop)
 _COMBINE = kernel(_combine_loop)
+_SPANS = kernel(_spans_loop)
+_POINTS = kernel(_points_loop, uses=(_SPANS, _TRIANGLE, _COMBINE))
+_DERIVS2 = kernel(_derivs2_loop, uses=(_SPANS, _TRIANGLE, _COMBINE))
 
 
 def _combine(N: np.ndarray, ctrl: np.ndarray, base: np.ndarray) -> np.ndarray:
@@ -126,6 +173,11 @@ def _eval_poly(knots: np.ndarray, degree: int, ctrl: np.ndarray, u: np.ndarray) 
     if degree == 0:
         s = find_spans(knots, 0, u)
         return ctrl[s]
+    k = _POINTS.get()
+    if k is not None:
+        out = np.empty((u.shape[0], ctrl.shape[1]))
+        k(knots, degree, np.ascontiguousarray(ctrl, dtype=float), np.ascontiguousarray(u, dtype=float), out)
+        return out
     spans, N = basis_funs(knots, degree, u)
     return _combine(N, ctrl, spans - degree)
 
@@ -188,7 +240,12 @@ class Spline:
         """``[C(u), C'(u), C''(u)][:order + 1]`` (quotient rule when rational)."""
         u = np.atleast_1d(np.asarray(u, dtype=float))
         p = self.degree
-        if p >= order:
+        k = _DERIVS2.get() if order == 2 and p >= 2 else None
+        if k is not None:
+            hs = [np.empty((u.shape[0], c.shape[1])) for (_, _, c) in self._deriv_chain]
+            k(self.knots, p, *(np.ascontiguousarray(c, dtype=float) for (_, _, c) in self._deriv_chain),
+              np.ascontiguousarray(u), *hs)
+        elif p >= order:
             # one basis triangle for the curve and its derivative curves: the derivative
             # curve of order k (knots U[k:-k], degree p-k, control points D_k,i) has basis
             # N'_{i,p-k} = N_{i+k,p-k} on U, so at span s it is column p-k of the same

@@ -21,7 +21,8 @@ import numpy as np
 
 from ..jit import clip, kernel
 
-from .bspline import Spline, basis_funs, find_spans
+from .bspline import _DERIVS2, _POINTS, _SPANS, _TRIANGLE, Spline, basis_funs, find_spans
+from .bspline import _derivs2_loop, _points_loop, _spans_loop, _triangle_loop  # noqa: F401  (called by kernels)
 
 #: knot insertion stops beyond this many control points per data point (plus the degree)
 MAX_CTRL_PER_POINT = 2
@@ -79,8 +80,52 @@ def _rhs_loop(start, N, q, rhs):
                     rhs[col, c] += N[k, r] * q[k, c]
 
 
+def _system_loop(q, u, knots, degree, sq_smooth, band, rhs):
+    """Compiled form of the normal equations of :func:`solve_lsq` (band and right-hand side,
+    the penalty and the fixed end points; the same operations in the same order)."""
+    m = u.shape[0]
+    n = band.shape[1]
+    ku = band.shape[0] - 1
+    spans = np.empty(m, np.int64)
+    _spans_loop(knots, degree, u, spans)
+    tri = np.empty((m, degree + 1, degree + 1))
+    _triangle_loop(knots, degree, u, spans, tri)
+    N = np.ascontiguousarray(tri[:, degree, :])
+    start = spans - degree
+    band[:, :] = 0.0
+    _band_add_loop(band, start, N)
+    _rhs_loop(start, N, q, rhs)
+    if sq_smooth > 0 and n >= 3:
+        d2 = np.empty((n - 2, 3))
+        for k in range(n - 2):
+            d2[k, 0] = 1.0 * sq_smooth
+            d2[k, 1] = -2.0 * sq_smooth
+            d2[k, 2] = 1.0 * sq_smooth
+        _band_add_loop(band, np.arange(n - 2), d2)
+    for t in range(2):
+        fixed = 0 if t == 0 else n - 1
+        src = 0 if t == 0 else q.shape[0] - 1
+        for off in range(1, ku + 1):
+            j = fixed + off
+            if j < n:
+                b = band[ku - off, j]
+                for c in range(q.shape[1]):
+                    rhs[j, c] -= b * q[src, c]
+                band[ku - off, j] = 0.0
+            i = fixed - off
+            if i >= 0:
+                b = band[ku - off, fixed]
+                for c in range(q.shape[1]):
+                    rhs[i, c] -= b * q[src, c]
+                band[ku - off, fixed] = 0.0
+        band[ku, fixed] = 1.0
+        for c in range(q.shape[1]):
+            rhs[fixed, c] = q[src, c]
+
+
 _BAND_ADD = kernel(_band_add_loop)
 _RHS = kernel(_rhs_loop)
+_SYSTEM = kernel(_system_loop, uses=(_SPANS, _TRIANGLE, _BAND_ADD, _RHS))
 
 
 def _band_add(band: np.ndarray, start: np.ndarray, coef: np.ndarray) -> None:
@@ -106,9 +151,16 @@ def solve_lsq(q: np.ndarray, u: np.ndarray, knots: np.ndarray, degree: int,
     """Control points minimising sum |C(u_k) - Q_k|^2 + smooth * sum |D2 P|^2
     with P_0 = Q_0 and P_last = Q_last fixed."""
     n = len(knots) - degree - 1
+    ku = max(degree, 2)
+    ks = _SYSTEM.get()
+    if ks is not None:
+        band = np.empty((ku + 1, n))
+        rhs = np.empty((n, q.shape[1]))
+        ks(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(u, dtype=float), knots,
+           degree, float(np.sqrt(smooth)) if smooth > 0 else 0.0, band, rhs)
+        return _solve_band(band, rhs)
     spans, N = basis_funs(knots, degree, u)
     start = spans - degree
-    ku = max(degree, 2)
     band = np.zeros((ku + 1, n))
     _band_add(band, start, N)
     rhs = np.empty((n, q.shape[1]))
@@ -136,8 +188,27 @@ def solve_lsq(q: np.ndarray, u: np.ndarray, knots: np.ndarray, degree: int,
                 band[ku - off, fixed] = 0.0
         band[ku, fixed] = 1.0
         rhs[fixed] = val
-    from scipy.linalg import solveh_banded
-    return solveh_banded(band, rhs, lower=False, check_finite=False)
+    return _solve_band(band, rhs)
+
+
+_PBSV: list = []
+
+
+def _solve_band(band: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.solveh_banded(band, rhs, lower=False, check_finite=False)``: LAPACK
+    ``dpbsv`` (Cholesky of the upper band), called directly without the wrapper's checks."""
+    if not _PBSV:
+        from scipy.linalg import get_lapack_funcs
+
+        _PBSV.append(get_lapack_funcs(("pbsv",), (band, rhs))[0])
+    _c, x, info = _PBSV[0](band, rhs, lower=0, overwrite_ab=0, overwrite_b=0)
+    if info > 0:
+        from numpy.linalg import LinAlgError
+
+        raise LinAlgError(f"{info}th leading minor not positive definite")
+    if info < 0:
+        raise ValueError(f"illegal value in {-info}th argument of internal pbsv")
+    return x
 
 
 def project_params(sp: Spline, q: np.ndarray, u: np.ndarray, iterations: int = 3,
@@ -147,6 +218,13 @@ def project_params(sp: Spline, q: np.ndarray, u: np.ndarray, iterations: int = 3
     (|step| |C'|: Newton converges quadratically, the next step would be far smaller)."""
     a, b = sp.domain
     u = u.copy()
+    kp = _PROJECT.get() if sp.degree >= 2 and sp.weights is None else None
+    if kp is not None:
+        ch = sp._deriv_chain
+        kp(sp.knots, sp.degree, ch[0][2], ch[1][2], ch[2][2], np.ascontiguousarray(q, dtype=float),
+           u, a, b, iterations, settle_mm * settle_mm)
+        u[0], u[-1] = a, b
+        return np.maximum.accumulate(u)
     for _ in range(iterations):
         c, d1, d2 = sp.derivs(u, 2)
         r = c - q
@@ -159,6 +237,35 @@ def project_params(sp: Spline, q: np.ndarray, u: np.ndarray, iterations: int = 3
             break
     u[0], u[-1] = a, b
     return np.maximum.accumulate(u)
+
+
+def _project_loop(knots, degree, c0, c1, c2, q, u, a, b, iterations, settle2):
+    """Compiled form of the Newton steps of :func:`project_params` (``u`` updated in place;
+    einsum's order over three terms, (x0 y0 + x2 y2) + x1 y1)."""
+    m = u.shape[0]
+    o0 = np.empty((m, 3))
+    o1 = np.empty((m, 3))
+    o2 = np.empty((m, 3))
+    for _ in range(iterations):
+        _derivs2_loop(knots, degree, c0, c1, c2, u, o0, o1, o2)
+        mx = 0.0
+        for i in range(m):
+            r0, r1, r2 = o0[i, 0] - q[i, 0], o0[i, 1] - q[i, 1], o0[i, 2] - q[i, 2]
+            f = (r0 * o1[i, 0] + r2 * o1[i, 2]) + r1 * o1[i, 1]
+            sq = (o1[i, 0] * o1[i, 0] + o1[i, 2] * o1[i, 2]) + o1[i, 1] * o1[i, 1]
+            df = sq + ((r0 * o2[i, 0] + r2 * o2[i, 2]) + r1 * o2[i, 1])
+            step = f / df if df > 0 else 0.0
+            v = u[i] - step
+            v = a if v < a else v
+            u[i] = b if v > b else v
+            t = step * step * sq
+            if t > mx or t != t:
+                mx = t
+        if mx <= settle2:
+            break
+
+
+_PROJECT = kernel(_project_loop, uses=(_DERIVS2,))
 
 
 def _new_knots(knots: np.ndarray, spans: np.ndarray, u: np.ndarray, min_width: float) -> np.ndarray:
@@ -178,6 +285,29 @@ def _new_knots(knots: np.ndarray, spans: np.ndarray, u: np.ndarray, min_width: f
     cand = np.where(cnt >= 2, med, half)
     cand = np.where((lo < cand) & (cand < hi), cand, half)
     return cand[hi - lo > min_width]
+
+
+def _dist_loop(knots, degree, ctrl, u, q, dist):
+    """Compiled form of :func:`_vertex_dist` (norm's order, (x0^2 + x1^2) + x2^2)."""
+    c = np.empty((u.shape[0], 3))
+    _points_loop(knots, degree, ctrl, u, c)
+    for i in range(u.shape[0]):
+        e0, e1, e2 = c[i, 0] - q[i, 0], c[i, 1] - q[i, 1], c[i, 2] - q[i, 2]
+        dist[i] = np.sqrt((e0 * e0 + e1 * e1) + e2 * e2)
+
+
+_DIST = kernel(_dist_loop, uses=(_POINTS,))
+
+
+def _vertex_dist(sp: Spline, q: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """|C(u_k) - Q_k| of every data point (non-rational ``sp``)."""
+    k = _DIST.get() if sp.degree >= 1 and q.shape[1] == 3 else None
+    if k is None:
+        return np.linalg.norm(sp(u) - q, axis=1)
+    dist = np.empty(len(u))
+    k(sp.knots, sp.degree, np.ascontiguousarray(sp.ctrl, dtype=float), np.ascontiguousarray(u, dtype=float),
+      np.ascontiguousarray(q, dtype=float), dist)
+    return dist
 
 
 def fit_points(q: np.ndarray, *, tol_mm: float, degree: int = 3, params: str = "chord",
@@ -205,12 +335,12 @@ def fit_points(q: np.ndarray, *, tol_mm: float, degree: int = 3, params: str = "
         sp = Spline(degree, knots, ctrl)
         # |C(u_k) - Q_k| at the parameters of the solve bounds the point's distance to the
         # curve from above: when it is within the tolerance no projection is needed
-        dist = np.linalg.norm(sp(u) - q, axis=1)
+        dist = _vertex_dist(sp, q, u)
         err = float(dist.max())
         if err <= tol_mm:
             return sp, u, err, it, dist
         u = project_params(sp, q, u)
-        dist = np.linalg.norm(sp(u) - q, axis=1)
+        dist = _vertex_dist(sp, q, u)
         err = float(dist.max())
         if err <= tol_mm:
             return sp, u, err, it, dist

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..jit import clip
+from ..jit import clip, kernel
 
 from .candidates import Candidates
 
@@ -55,6 +55,30 @@ def _junction_costs(c: Candidates, j0: int, j1: int, F: float, profile, corner,
     return J
 
 
+def _dp_step_loop(cost, back, J, j0, j1):
+    """Compiled form of the relaxation loop of :func:`optimal_chain` over nodes j0..j1-1
+    (per target offset e the first d of least cost, as ``np.argmin``: a NaN wins)."""
+    D = cost.shape[1]
+    for j in range(j0, j1):
+        for e in range(D):
+            k = 0
+            best = cost[j, 0] + J[j - j0, 0, e]
+            if best == best:
+                for d in range(1, D):
+                    t = cost[j, d] + J[j - j0, d, e]
+                    if t != t:
+                        k, best = d, t
+                        break
+                    if t < best:
+                        k, best = d, t
+            if best - best == 0.0 and best < cost[j + e + 1, e]:   # finite and better
+                cost[j + e + 1, e] = best
+                back[j + e + 1, e] = k + 1
+
+
+_DP_STEP = kernel(_dp_step_loop)
+
+
 def optimal_chain(c: Candidates, feed_mm_min: float, profile, corner, penalty_s: float,
                   v_start_mm_s: float | None = None, v_end_mm_s: float | None = None,
                   chunk: int = 128) -> list[int]:
@@ -73,9 +97,13 @@ def optimal_chain(c: Candidates, feed_mm_min: float, profile, corner, penalty_s:
     cost[e0, e0 - 1] = c.length[0, e0 - 1] / (2 * vs) + penalty_s
     back[e0, e0 - 1] = 0
     offs = np.arange(1, D + 1)
+    kern = _DP_STEP.get()
     for j0 in range(1, m - 1, chunk):
         j1 = min(m - 1, j0 + chunk)
         J = _junction_costs(c, j0, j1, F, profile, corner, penalty_s)
+        if kern is not None:
+            kern(cost, back, J, j0, j1)
+            continue
         for j in range(j0, j1):
             tot = cost[j][:, None] + J[j - j0]              # (d, e)
             k = np.argmin(tot, axis=0)
