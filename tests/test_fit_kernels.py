@@ -165,3 +165,23 @@ def test_kernel_calls_other_kernels():
     out = np.empty(3)
     k4.get()(np.array([1.0, 2.0, 3.0]), out)
     assert out.tolist() == [4.0, 8.0, 12.0]
+
+
+@needs_numba
+def test_hausdorff_bound_identical_on_both_paths():
+    """The certified deviation bound of the guarantee check (regen.guarantees: vertex
+    distances, the per-level end-point and chain bounds) is the same number compiled."""
+    from postproc.regen.guarantees import hausdorff
+
+    rng = np.random.default_rng(11)
+    for n_in, n_out in ((60, 20), (15, 40), (200, 7)):
+        t_in = np.sort(np.concatenate([[0, 1], rng.random(n_in - 2)]))
+        t_out = np.sort(np.concatenate([[0, 1], rng.random(n_out - 2)]))
+        curve = lambda t: np.c_[10 * np.cos(3 * t), 10 * np.sin(3 * t), np.sin(9 * t)]
+        inp = curve(t_in) + rng.normal(0, 2e-3, (n_in, 3))
+        out = curve(t_out)
+        got = []
+        for on in (False, True):
+            with jit.use(on):
+                got.append(hausdorff(out, t_out, inp, t_in))
+        assert got[0] == got[1] and got[0] > 0

@@ -19,8 +19,100 @@ import numpy as np
 
 from ..geometry import chain_bound
 from ..geometry import segment_distance as _seg_dist
-from ..jit import clip
+from ..jit import clip, kernel
 from .chord import chord_error
+
+
+def _seg_dist1(p, i, b, j):
+    """Compiled form of :func:`postproc.geometry.segment_distance` for point ``p[i]`` and
+    segment ``b[j] b[j + 1]`` (einsum's order over three terms, (x0 y0 + x2 y2) + x1 y1)."""
+    a0, a1, a2 = b[j, 0], b[j, 1], b[j, 2]
+    d0, d1, d2 = b[j + 1, 0] - a0, b[j + 1, 1] - a1, b[j + 1, 2] - a2
+    w0, w1, w2 = p[i, 0] - a0, p[i, 1] - a1, p[i, 2] - a2
+    den = (d0 * d0 + d2 * d2) + d1 * d1
+    t = ((w0 * d0 + w2 * d2) + w1 * d1) / (den if den > 0 else 1.0)
+    t = 0.0 if t < 0.0 else t          # np.clip(t, 0, 1); NaN stays NaN
+    t = 1.0 if t > 1.0 else t
+    w0, w1, w2 = w0 - t * d0, w1 - t * d1, w2 - t * d2
+    return np.sqrt((w0 * w0 + w2 * w2) + w1 * w1)
+
+
+def _search(a, x, right):
+    """``np.searchsorted(a, x, side="right" if right else "left")`` (NaN sorts last)."""
+    if x != x:
+        return a.shape[0]
+    lo, hi = 0, a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < x or (right and a[mid] == x):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+def _vertex_dist_loop(x, ux, b, ub, reach, best, arg):
+    """Compiled form of :func:`_vertex_dist`."""
+    top = b.shape[0] - 2
+    for i in range(x.shape[0]):
+        j0 = min(max(_search(ub, ux[i], True) - 1, 0), top)
+        best[i] = np.inf
+        arg[i] = j0
+        for off in range(-reach, reach + 1):
+            j = min(max(j0 + off, 0), top)
+            d = _seg_dist1(x, i, b, j)
+            if d < best[i]:
+                best[i] = d
+                arg[i] = j
+
+
+def _nmax(x, y):
+    """np.maximum of two floats (NaN propagates)."""
+    return x if (x != x or x >= y) else y
+
+
+def _nmin(x, y):
+    """np.minimum of two floats (NaN propagates)."""
+    return x if (x != x or x <= y) else y
+
+
+def _level_loop(P, Q, uP, uQ, dP, sP, dQ, sQ, b, ub, W, slack_mm, bound, lim):
+    """Compiled form of one level of :func:`directed_hausdorff`: each piece's bound (the
+    end-point bound, then :func:`_chain_bound` where that is loose) and its limit."""
+    nb = b.shape[0]
+    for i in range(P.shape[0]):
+        b1 = _nmax(dP[i], _seg_dist1(Q, i, b, sP[i]))
+        b2 = _nmax(_seg_dist1(P, i, b, sQ[i]), dQ[i])
+        bd = _nmin(b1, b2)
+        lm = _nmax(_nmax(dP[i], dQ[i]), W) + slack_mm
+        if bd > lm:
+            k0 = min(max(_search(ub, uP[i], True) - 2, 0), nb - 1)
+            k1 = max(min(max(_search(ub, uQ[i], False) + 1, 0), nb - 1), k0)
+            e0, e1, e2 = Q[i, 0] - P[i, 0], Q[i, 1] - P[i, 1], Q[i, 2] - P[i, 2]
+            L2 = (e0 * e0 + e2 * e2) + e1 * e1
+            den = L2 if L2 > 0 else 1.0
+            out = 0.0
+            t = 0.0
+            t_first = 0.0
+            for k in range(k0, k1 + 1):
+                w0, w1, w2 = b[k, 0] - P[i, 0], b[k, 1] - P[i, 1], b[k, 2] - P[i, 2]
+                t = ((w0 * e0 + w2 * e2) + w1 * e1) / den
+                w0, w1, w2 = w0 - t * e0, w1 - t * e1, w2 - t * e2
+                d = np.sqrt((w0 * w0 + w2 * w2) + w1 * w1)
+                if k == k0:
+                    out, t_first = d, t
+                else:
+                    out = _nmax(out, d)
+            ch = out if (t_first <= 0.0 and t >= 1.0 and L2 > 0) else np.inf
+            bd = _nmin(bd, ch)
+        bound[i] = bd
+        lim[i] = lm
+
+
+_SEG1 = kernel(_seg_dist1)
+_SEARCH = kernel(_search)
+_VERTEX = kernel(_vertex_dist_loop, uses=(_SEG1, _SEARCH))
+_LEVEL = kernel(_level_loop, uses=(_SEG1, _SEARCH, kernel(_nmax), kernel(_nmin)))
 
 
 def _vertex_dist(x: np.ndarray, ux: np.ndarray, b: np.ndarray, ub: np.ndarray, reach: int
@@ -28,6 +120,12 @@ def _vertex_dist(x: np.ndarray, ux: np.ndarray, b: np.ndarray, ub: np.ndarray, r
     """Distance of every point ``x`` (curve parameter ``ux``) to the nearest of the segments
     of ``b`` within ``reach`` of its parameter (an upper bound of its distance to ``b``)
     and that segment's index."""
+    k = _VERTEX.get()
+    if k is not None:
+        best, arg = np.empty(len(x)), np.empty(len(x), np.int64)
+        k(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(ux, dtype=float),
+          np.ascontiguousarray(b, dtype=float), np.ascontiguousarray(ub, dtype=float), reach, best, arg)
+        return best, arg
     j0 = clip(np.searchsorted(ub, ux, side="right") - 1, 0, len(b) - 2)
     best = np.full(len(x), np.inf)
     arg = j0.copy()
@@ -71,15 +169,22 @@ def directed_hausdorff(a: np.ndarray, ua: np.ndarray, b: np.ndarray, ub: np.ndar
     W = max(floor_mm, float(dv.max()))
     result = 0.0
     evals, max_evals = len(a), 20 * len(a) + 100_000       # bounded work
+    kl = _LEVEL.get()
+    b, ub = np.ascontiguousarray(b, dtype=float), np.ascontiguousarray(ub, dtype=float)
     for level in range(max_levels + 1):
-        b1 = np.maximum(dP, _seg_dist(Q, b[sP], b[sP + 1]))
-        b2 = np.maximum(_seg_dist(P, b[sQ], b[sQ + 1]), dQ)
-        bound = np.minimum(b1, b2)
-        lim = np.maximum(np.maximum(dP, dQ), W) + slack_mm
-        loose = bound > lim
-        if loose.any():
-            ch = _chain_bound(P[loose], Q[loose], uP[loose], uQ[loose], b, ub)
-            bound[loose] = np.minimum(bound[loose], ch)
+        if kl is not None:
+            bound, lim = np.empty(len(P)), np.empty(len(P))
+            kl(np.ascontiguousarray(P), np.ascontiguousarray(Q), uP, uQ, dP, sP, dQ, sQ, b, ub,
+               W, slack_mm, bound, lim)
+        else:
+            b1 = np.maximum(dP, _seg_dist(Q, b[sP], b[sP + 1]))
+            b2 = np.maximum(_seg_dist(P, b[sQ], b[sQ + 1]), dQ)
+            bound = np.minimum(b1, b2)
+            lim = np.maximum(np.maximum(dP, dQ), W) + slack_mm
+            loose = bound > lim
+            if loose.any():
+                ch = _chain_bound(P[loose], Q[loose], uP[loose], uQ[loose], b, ub)
+                bound[loose] = np.minimum(bound[loose], ch)
         open_ = bound > lim
         done = ~open_
         if done.any():
