@@ -263,10 +263,15 @@ def refine_chain(c: Candidates, idx: list[int], feed_mm_min: float, profile, bud
     lead = len(before) - 1 if before is not None and len(before) > 1 else 0
     F = min(feed_mm_min, profile.max_feed_mm_min) / 60.0
 
+    known: dict[tuple[int, int], bool] = {}          # rounds ask again about the same edges
+
     def feas(a: int, b: int) -> bool:
-        d = b - a
-        return 1 <= d <= D and bool(c.feas[a, d - 1]) and \
-            float(np.linalg.norm(p[b] - p[a])) >= min_len_mm * (1 - 1e-9)
+        ok = known.get((a, b))
+        if ok is None:
+            d = b - a
+            ok = known[(a, b)] = 1 <= d <= D and bool(c.feas[a, d - 1]) and \
+                float(np.linalg.norm(p[b] - p[a])) >= min_len_mm * (1 - 1e-9)
+        return ok
 
     def poly(ch):
         return with_context(p[ch], before, after)
