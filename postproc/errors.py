@@ -68,6 +68,7 @@ class Code(IntEnum):
     INVALID_CURVE_FILE = 302, "curve file is not a valid NURBS curve"
     REGEN_CHORD_TOLERANCE = 401, "regeneration failed to meet the chord tolerance"
     INVALID_REGEN_SETTINGS = 402, "invalid regeneration settings"
+    OBJECTIVE_PLUGIN_ERROR = 403, "objective plugin error (registered twice, or fails to load)"
     NOT_WRITABLE_IN_DIALECT = 501, "value cannot be written in this dialect"
     CAPTURE_UNSUPPORTED = 502, "capture blocks are not supported by this dialect"
     OUTPUT_EXISTS = 503, "output already exists or is the input"
@@ -89,6 +90,7 @@ class Code(IntEnum):
     KINEMATICS_PLUGIN_ERROR = 613, "kinematics plugin error (registered twice, or fails to load)"
     PLOTTING_NOT_INSTALLED = 614, 'plotting library not installed (pip install "repost[plot]")'
     FORMAT_PLUGIN_ERROR = 615, "input-format plugin error (registered twice, or fails to load)"
+    CORNER_MODEL_PLUGIN_ERROR = 616, "corner-model plugin error (registered twice, or fails to load)"
     VERIFY_FAILED = 701, "verification failed"
     TOLERANCE_EXCEEDED = 702, "the executed path may leave --tolerance (CL deviation + controller blending)"
     INTERNAL_ERROR = 901, "internal error (a bug in repost: please report it)"

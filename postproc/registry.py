@@ -1,12 +1,16 @@
 """The plugin-registry manager: one versioned entry-point group per open set (httpie style).
 
-Dialects (``repost.dialects.v1``), input formats (``repost.formats.v1``) and
-kinematics families (``repost.kinematics.v1``) register through their group
-in ``pyproject.toml`` -- built-ins the same way as third-party packages --
-and are read with :func:`importlib.metadata.entry_points`.  Rules:
+Dialects (``repost.dialects.v1``), input formats (``repost.formats.v1``),
+kinematics families (``repost.kinematics.v1``), point-choice objectives
+(``repost.objectives.v1``) and corner-transition models
+(``repost.corner_models.v1``) register through their group in
+``pyproject.toml`` -- built-ins the same way as third-party packages -- and
+are read with :func:`importlib.metadata.entry_points`.  A script or test may
+also register a class in-process with the decorator :meth:`Registry.register`.
+Rules:
 
-* a name registered twice (by two entry points with different targets) is
-  an error naming both distributions;
+* a name registered twice (by two entry points with different targets, or
+  by the decorator under a name already taken) is an error naming both;
 * an entry point that fails to import, or does not name a subclass of the
   group's base class, is a warning naming its distribution; the other
   plugins stay usable.
@@ -44,6 +48,24 @@ class Registry:
     base: object = lambda: object
     warning: type = UserWarning
     unknown_code: int = 505
+    twice_code: int = 506
+
+    def register(self, cls: type | None = None, *, name: str | None = None):
+        """Register ``cls`` under ``name`` (default ``cls.name``) in this process; usable as
+        ``@reg.register`` or ``@reg.register(name="x")``.  A name already taken is refused
+        (``twice_code``), a class that is not a subclass of the base is a ``TypeError``."""
+        def add(c: type) -> type:
+            base = self.base()
+            if not (isinstance(c, type) and issubclass(c, base)):
+                raise TypeError(f"{c!r} is not a {base.__module__}.{base.__qualname__} subclass")
+            key = name or c.name
+            ep = _InProcess(key, f"{c.__module__}:{c.__qualname__}", c)
+            _refuse_twice(self, self.entry_points.get(key), ep)
+            self.entry_points[key] = ep
+            self.problems.pop(key, None)
+            self.classes.pop(key, None)
+            return c
+        return add if cls is None else add(cls)
 
     def names(self) -> list[str]:
         return sorted(self.entry_points)
@@ -85,6 +107,37 @@ class Registry:
         return out
 
 
+@dataclass(frozen=True)
+class _InProcess:
+    """An entry point made by :meth:`Registry.register` (its package: the class's top module)."""
+
+    name: str
+    value: str
+    target: type
+
+    @property
+    def dist(self):
+        return _Dist(self.value.split(".")[0].split(":")[0])
+
+    def load(self) -> type:
+        return self.target
+
+
+@dataclass(frozen=True)
+class _Dist:
+    name: str
+
+
+def _refuse_twice(reg: Registry, old, ep) -> None:
+    """Raise ``reg.twice_code`` when ``ep`` takes the name of ``old`` (an entry point)."""
+    if old is None or old.value == ep.value:     # the same package seen twice on sys.path
+        return
+    raise ReposError(reg.twice_code, f"{reg.kind} {ep.name!r} is registered twice: by package "
+                          f"{_dist_name(old)!r} ({old.value}) and by package "
+                          f"{_dist_name(ep)!r} ({ep.value})",
+                     hint="uninstall one of them or register under another name")
+
+
 def build_registry(eps=None, *, group: str, twice_code: int = 506, **kind) -> Registry:
     """Read the entry-point ``group`` (``eps``: an iterable of entry points, for tests).
 
@@ -94,15 +147,8 @@ def build_registry(eps=None, *, group: str, twice_code: int = 506, **kind) -> Re
     """
     if eps is None:
         eps = metadata.entry_points(group=group)
-    reg = Registry(**kind)
+    reg = Registry(twice_code=twice_code, **kind)
     for ep in eps:
-        old = reg.entry_points.get(ep.name)
-        if old is not None:
-            if old.value == ep.value:        # the same package seen twice on sys.path
-                continue
-            raise ReposError(twice_code, f"{reg.kind} {ep.name!r} is registered twice: by package "
-                                  f"{_dist_name(old)!r} ({old.value}) and by package "
-                                  f"{_dist_name(ep)!r} ({ep.value})",
-                             hint="uninstall one of them or register under another name")
-        reg.entry_points[ep.name] = ep
+        _refuse_twice(reg, reg.entry_points.get(ep.name), ep)
+        reg.entry_points.setdefault(ep.name, ep)
     return reg

@@ -1,8 +1,10 @@
-"""Corner-transition formulas: hand-computed values, vectorisation, monotonicity."""
+"""Corner-transition formulas: hand-computed values, vectorisation, monotonicity.  Each model
+is a ``repost.corner_models.v1`` plugin chosen by the profile's ``transition`` key."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -18,24 +20,31 @@ LCNC = MachineProfile(planner="linuxcnc", interpolation_period_s=0.001, max_acce
 RIGHT = math.pi / 2
 
 
+def _model(name: str):
+    """The corner speed of model ``name``: the profile's ``transition`` chooses it."""
+    def speed(l1, l2, alpha, prof, feed_mm_s=None):
+        return tr.corner_speed_mm_s(l1, l2, alpha, replace(prof, transition=name), feed_mm_s)
+    return speed
+
+
 def test_direct_hand_value():
     # v = A T / (2 sin(45 deg)) = 1000 * 0.002 / 1.41421
-    assert tr.direct(10.0, 10.0, RIGHT, P) == pytest.approx(1.414214, rel=1e-6)
+    assert _model("direct")(10.0, 10.0, RIGHT, P) == pytest.approx(1.414214, rel=1e-6)
 
 
 def test_line_hand_value():
     # d = 0.01 / cos45 = 0.014142, chord = 0.02 -> chord / T = 10; A T / (2 sin 22.5) = 2.613126
-    assert tr.line(10.0, 10.0, RIGHT, P) == pytest.approx(2.613126, rel=1e-6)
+    assert _model("line")(10.0, 10.0, RIGHT, P) == pytest.approx(2.613126, rel=1e-6)
     # short neighbours: d = l/2 = 0.001 -> chord = 2 * 0.001 * cos45 = 0.0014142 -> v = 0.70711
-    assert tr.line(0.002, 0.002, RIGHT, P) == pytest.approx(0.0014142 / 0.002, rel=1e-4)
+    assert _model("line")(0.002, 0.002, RIGHT, P) == pytest.approx(0.0014142 / 0.002, rel=1e-4)
 
 
 def test_arc_hand_value():
     # R = eps cos45 / (1 - cos45) = 0.0241421; sqrt(A R) = 4.913466
-    assert tr.arc(10.0, 10.0, RIGHT, P) == pytest.approx(4.913466, rel=1e-6)
+    assert _model("arc")(10.0, 10.0, RIGHT, P) == pytest.approx(4.913466, rel=1e-6)
     # length-limited: R = 0.5 * 0.02 / tan45 = 0.01 -> sqrt(1000 * 0.01) = 3.1623,
     # chord-height limit 2 sqrt(2 R eps - eps^2) / T = 10, two points: R alpha / 2T = 3.927
-    assert tr.arc(0.02, 5.0, RIGHT, P) == pytest.approx(math.sqrt(10.0), rel=1e-6)
+    assert _model("arc")(0.02, 5.0, RIGHT, P) == pytest.approx(math.sqrt(10.0), rel=1e-6)
 
 
 def _bezier_kappa_max(alpha: float, d: float) -> float:
@@ -57,20 +66,20 @@ def test_spline_hand_value():
     kmax, dev = _bezier_kappa_max(RIGHT, d)
     assert dev == pytest.approx(0.01, rel=1e-3)
     expect = math.sqrt(1000.0 / kmax)
-    assert tr.spline(10.0, 10.0, RIGHT, P) == pytest.approx(expect, rel=2e-3)
+    assert _model("spline")(10.0, 10.0, RIGHT, P) == pytest.approx(expect, rel=2e-3)
 
 
 def test_linuxcnc_hand_values():
     # tol 0.01, theta 45 deg: d = cos45 * 0.01 / (1 - sin45) = 0.0241421 = R;
     # v = sqrt(0.866 * 1000 * R) = 4.572490
-    assert tr.linuxcnc(10.0, 10.0, RIGHT, LCNC) == pytest.approx(4.572490, rel=1e-5)
+    assert _model("linuxcnc")(10.0, 10.0, RIGHT, LCNC) == pytest.approx(4.572490, rel=1e-5)
     # nearly tangent: 2 sin(a/2) F / (T A) = 0.05 < kink ratio 0.1 -> full feed
-    assert tr.linuxcnc(1.0, 1.0, 0.0005, LCNC) == pytest.approx(100.0)
+    assert _model("linuxcnc")(1.0, 1.0, 0.0005, LCNC) == pytest.approx(100.0)
     # reversal beyond 178 deg stops
-    assert tr.linuxcnc(10.0, 10.0, math.radians(179.0), LCNC) == 0.0
+    assert _model("linuxcnc")(10.0, 10.0, math.radians(179.0), LCNC) == 0.0
     # tolerance limited to a quarter of a short neighbour: l = 0.02 -> T_b = 0.005,
     # then d = min(l/2, cos45 * 0.005 / (1 - sin45)) = min(0.01, 0.01207) = 0.01
-    assert tr.linuxcnc(0.02, 10.0, RIGHT, LCNC) == pytest.approx(math.sqrt(math.sqrt(0.75) * 1000 * 0.01),
+    assert _model("linuxcnc")(0.02, 10.0, RIGHT, LCNC) == pytest.approx(math.sqrt(math.sqrt(0.75) * 1000 * 0.01),
                                                                  rel=1e-5)
 
 
@@ -79,14 +88,14 @@ MODELS = [("direct", P), ("line", P), ("arc", P), ("spline", P), ("linuxcnc", LC
 
 @pytest.mark.parametrize("name,prof", MODELS)
 def test_free_joint_and_cap(name, prof):
-    f = getattr(tr, name)
+    f = _model(name)
     assert f(1.0, 1.0, 0.0, prof) == pytest.approx(prof.max_feed_mm_s)
     assert f(1.0, 1.0, 0.3, prof, feed_mm_s=5.0) <= 5.0
 
 
 @pytest.mark.parametrize("name,prof", MODELS)
 def test_monotone_in_angle_and_length(name, prof):
-    f = getattr(tr, name)
+    f = _model(name)
     a = np.linspace(0.0, math.radians(177.0), 2000)
     for l in (0.01, 0.1, 1.0, 10.0):
         v = f(np.full_like(a, l), np.full_like(a, l), a, prof)
@@ -104,16 +113,22 @@ def test_dispatch_and_vectorised_large():
     rng = np.random.default_rng(1)
     l1, l2, a = rng.uniform(0.01, 5, n), rng.uniform(0.01, 5, n), rng.uniform(0, 3, n)
     for t in ("direct", "line", "arc", "spline"):
-        from dataclasses import replace
         prof = replace(P, transition=t)
-        np.testing.assert_allclose(tr.corner_speed_mm_s(l1, l2, a, prof), getattr(tr, t)(l1, l2, a, prof))
-    np.testing.assert_allclose(tr.corner_speed_mm_s(l1, l2, a, LCNC), tr.linuxcnc(l1, l2, a, LCNC))
+        v = tr.corner_speed_mm_s(l1, l2, a, prof)
+        assert v.shape == (n,)
+        # vectorised = one corner at a time
+        np.testing.assert_allclose(v[:50], [tr.corner_speed_mm_s(*x, prof)
+                                            for x in zip(l1[:50], l2[:50], a[:50])], rtol=1e-12)
+    # the LinuxCNC planner uses the linuxcnc model whatever the transition key says
+    np.testing.assert_array_equal(tr.corner_speed_mm_s(l1, l2, a, LCNC),
+                                  tr.corner_speed_mm_s(l1, l2, a, replace(LCNC, transition="direct")))
+    assert not np.array_equal(tr.corner_speed_mm_s(l1, l2, a, replace(LCNC, planner="generic", transition="direct")),
+                              tr.corner_speed_mm_s(l1, l2, a, LCNC))
 
 
 def test_blend_distance_within_half_segment():
     a = np.linspace(0.01, 3.0, 50)
     for t in ("direct", "line", "arc", "spline"):
-        from dataclasses import replace
         d = tr.blend_distance_mm(0.2, 0.1, a, replace(P, transition=t))
         assert np.all(d <= 0.05 + 1e-12)
         assert (t == "direct") == bool(np.all(d == 0))

@@ -12,7 +12,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
-TRANSITIONS = ("direct", "line", "arc", "spline")
+
+def transition_names() -> tuple[str, ...]:
+    """What ``transition`` accepts: the registered corner models (``repost.corner_models.v1``)."""
+    from .corner_models import model_names
+
+    return model_names()
+
+
 KINEMATICS_XYZ = "xyz"                         # no rotary axes (the default)
 
 
@@ -71,7 +78,7 @@ class MachineProfile:
     max_accel_mm_s2: float = 1000.0            # tangential acceleration limit
     max_jerk_mm_s3: float = 20000.0            # tangential jerk limit (S-curve)
     corner_accel_mm_s2: float = 1000.0         # A of the corner (normal) acceleration limit
-    transition: str = "arc"                    # direct | line | arc | spline
+    transition: str = "arc"                    # a corner model: direct | line | arc | spline | ...
     corner_tolerance_mm: float = 0.01          # eps: allowed corner-blend deviation
     lookahead_blocks: int = 100                # planner window
     min_block_time_s: float = 0.001            # block processing time
@@ -121,7 +128,7 @@ FIELD_RULES: dict[str, tuple] = {
     "max_accel_mm_s2": ("float", 0.0, 1e6, False),
     "max_jerk_mm_s3": ("float", 0.0, 1e9, False),
     "corner_accel_mm_s2": ("float", 0.0, 1e6, False),
-    "transition": ("choice", TRANSITIONS),
+    "transition": ("choice", transition_names),
     "corner_tolerance_mm": ("float", 0.0, 10.0, True),
     "lookahead_blocks": ("int", 1, 1_000_000, True),
     "min_block_time_s": ("float", 0.0, 1.0, True),
@@ -165,8 +172,9 @@ def check_value(key: str, value, rules: dict[str, tuple] = FIELD_RULES):
             raise ValueError("expected a string")
         return value
     if kind == "choice":
-        if value not in rule[1]:
-            raise ValueError(f"expected one of {', '.join(rule[1])}")
+        choices = rule[1]() if callable(rule[1]) else rule[1]   # a registry's names
+        if value not in choices:
+            raise ValueError(f"expected one of {', '.join(choices)}")
         return value
     if kind == "bool":
         if isinstance(value, bool):
