@@ -22,9 +22,11 @@ PLUGINS = HERE / "plugins_regen"
 
 def reset() -> None:
     """Forget the listed entry points (the next use lists them again)."""
+    from postproc.regen import objectives
     from postproc.sim import corner_models
 
-    for fn in (corner_models.registry, corner_models.get_model):
+    for fn in (corner_models.registry, corner_models.get_model, objectives.registry,
+               objectives.objective_for):
         fn.cache_clear()
 
 

@@ -66,6 +66,7 @@ def _line_run(pts) -> Run:
 
 
 def test_group_choice_takes_a_faster_alternative_and_checks_it():
+    from postproc.regen.objectives.iso_chord import IsoChord
     from postproc.regen.portfolio import GROUP_ALTERNATIVES, Offer, choose
 
     prof = load_profile("fanuc-aicc")
@@ -78,11 +79,11 @@ def test_group_choice_takes_a_faster_alternative_and_checks_it():
 
     def accept(mode):
         accepted.append(mode)
-        return _line_run(straight) if mode == "iso-chord" else None
+        return _line_run(straight) if mode == IsoChord() else None
 
-    offer = Offer({m: (straight if m == "iso-chord" else zig) for m in GROUP_ALTERNATIVES}, accept)
+    offer = Offer({m: (straight if m == IsoChord() else zig) for m in GROUP_ALTERNATIVES}, accept)
     out = choose([[own]], [offer], [zig], 12000.0, prof)
-    assert accepted == ["iso-chord"] and len(out) == 1
+    assert accepted == [IsoChord()] and len(out) == 1
     np.testing.assert_array_equal(out[0].polyline, straight)
     # the same offer, but its check fails: the per-piece choice stays
     offer2 = Offer(offer.alts, lambda mode: None)
@@ -123,7 +124,8 @@ def _kinked_piece() -> Run:
 @pytest.mark.parametrize("judge", ["context", "alone"])
 def test_halves_of_an_unfittable_piece_are_judged_as_the_program_runs_them(monkeypatch, judge):
     import postproc.regen as regen
-    from postproc.regen import RegenStats, chains, piece
+    from postproc.regen import RegenStats, piece
+    from postproc.regen.objectives import auto
     from postproc.regen.piece import regen_piece
 
     prof = load_profile("fanuc-aicc")
@@ -141,7 +143,7 @@ def test_halves_of_an_unfittable_piece_are_judged_as_the_program_runs_them(monke
         return real(p, feed, profile, bef, aft)
 
     monkeypatch.setattr(piece, "predicted_time_s", spy)      # where regen_piece judges
-    monkeypatch.setattr(chains, "predicted_time_s", spy)     # and the chain choice
+    monkeypatch.setattr(auto, "predicted_time_s", spy)       # and the chain choice
     offers: list = []
     st = RegenStats()
     out = list(regen_piece(run, RegenSettings(points="corner-aware", judge=judge, fast_path=False),

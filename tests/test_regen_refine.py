@@ -6,6 +6,7 @@ import pytest
 
 from _regen_helpers import s_curve_candidates
 from postproc.regen import choose_chain, fix_tail
+from postproc.regen.objectives.corner_speed import CornerSpeed
 from postproc.regen.chord import chord_error
 from postproc.regen.optimal import refine_budget, refine_chain
 from postproc.regen.timing import batch_times_s
@@ -17,7 +18,7 @@ F = 15000.0
 @pytest.fixture(scope="module")
 def setup():
     sp, c, s, prof, min_len = s_curve_candidates(F)
-    start = fix_tail(c, choose_chain(c, s, F, prof, "corner-speed:3e-4"), min_len)
+    start = fix_tail(c, choose_chain(c, s, F, prof, CornerSpeed(penalty_s=3e-4)), min_len)
     return sp, c, s, prof, min_len, start
 
 

@@ -1,12 +1,12 @@
 """objective auto on LinuxCNC: the block into a stop runs at half acceleration (tp.c), so
-auto also tries its winner with the last segment split (postproc.regen.corner.tail_variants)."""
+auto also tries its winner with the last segment split (postproc.regen.tail.tail_variants)."""
 
 import numpy as np
 import pytest
 
 from _regen_helpers import s_curve_candidates
 from postproc.regen import auto_chain
-from postproc.regen.corner import tail_variants
+from postproc.regen.tail import tail_variants
 
 F = 15000.0
 

@@ -20,7 +20,7 @@ def regen_pieces(pieces: list[Piece], settings, profile, stats=None) -> list:
     with objective auto, the group choice of :mod:`postproc.regen.portfolio` over them.
     Groups are independent, so a worker process can take any of them (``--jobs``)."""
     stats = stats if stats is not None else RegenStats()
-    group = settings.points == "corner-aware" and resolve_objective(settings) == "auto"
+    group = settings.points == "corner-aware" and resolve_objective(settings).judged
     items: list[list] = []
     offers: list = []
     inputs: list = []

@@ -49,7 +49,7 @@ def regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
     feed = float(run.feed_mm_min or 0.0)
     poly = run.polyline
     t_in = None
-    if settings.points == "corner-aware" and resolve_objective(settings) == "auto":
+    if settings.points == "corner-aware" and resolve_objective(settings).judged:
         t_in = predicted_time_s(poly, feed, profile, before, after)
         at_speed = before is not None and after is not None
         margin = FAST_PATH_MARGIN_CONTEXT if at_speed else FAST_PATH_MARGIN

@@ -23,18 +23,23 @@ from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
-#: alternative chains every refit piece offers the group choice
-GROUP_ALTERNATIVES = ("iso-chord", "angle-cap:2", "paper")
+from .objectives.angle_cap import AngleCap
+from .objectives.iso_chord import IsoChord
+from .objectives.paper import Paper
+
+#: alternative chains (objectives) every refit piece offers the group choice
+GROUP_ALTERNATIVES = (IsoChord(), AngleCap(cap_deg=2.0), Paper())
 #: an alternative must be faster than the per-piece choice by this share
 GROUP_MARGIN = 1e-4
 
 
 @dataclass
 class Offer:
-    """What one refit piece offers: its chain per alternative mode (polyline, start
-    included) and ``accept(mode)``, the checked Run for that mode or None."""
+    """What one refit piece offers: its chain per alternative objective (polyline, start
+    included) and ``accept(mode)``, the checked Run for that objective (or ``"input"``:
+    the piece as programmed) or None."""
 
-    alts: dict[str, np.ndarray]
+    alts: dict[object, np.ndarray]
     accept: Callable[[str], object]
 
 

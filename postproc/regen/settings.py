@@ -6,8 +6,6 @@ from dataclasses import dataclass
 from ..errors import Code
 
 POINTS_MODES = ("original", "iso-chord", "corner-aware")
-#: corner-aware objectives (postproc.regen.corner / postproc.regen.optimal); "auto" = measured best
-OBJECTIVES = ("auto", "paper", "angle-cap", "corner-speed", "optimal")
 JUDGE_MODES = ("context", "alone")
 
 
@@ -24,7 +22,9 @@ class RegenSettings:
     tolerance_mm: float = 0.01          # E: chord error bound of every output segment
     fit_tolerance_mm: float = 0.001     # refit curve within this of every input CL point
     corner_angle_deg: float | None = None   # None: the documented default of postproc.regen
-    objective: str = "auto"             # corner-aware objective; auto = the measured best
+    #: corner-aware objective: a ``repost.objectives.v1`` name (postproc.regen.objectives);
+    #: auto = the measured best
+    objective: str = "auto"
     weight: float = 0.5                 # w of the reconstructed paper objective
     max_segment_mm: float | None = None
     point_penalty_s: float | None = None    # per-point time penalty of the global optimiser
@@ -51,8 +51,9 @@ class RegenSettings:
 
         if self.points not in POINTS_MODES:
             raise ReposError(Code.INVALID_REGEN_SETTINGS, f"unknown --points {self.points!r}", hint="use " + "|".join(POINTS_MODES))
-        if self.objective not in OBJECTIVES:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"unknown --objective {self.objective!r}", hint="use " + "|".join(OBJECTIVES))
+        from .objectives import get_objective
+
+        get_objective(self.objective)       # RP402 naming the registered objectives
         if not (self.tolerance_mm > 0 and self.fit_tolerance_mm > 0):
             raise ReposError(Code.INVALID_REGEN_SETTINGS, "--tolerance and --fit-tolerance must be > 0")
         if self.fit_tolerance_mm >= self.tolerance_mm:
