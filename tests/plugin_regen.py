@@ -15,6 +15,7 @@ import contextlib
 import os
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 HERE = Path(__file__).resolve().parent
 PLUGINS = HERE / "plugins_regen"
@@ -49,3 +50,15 @@ def plugin_env() -> dict:
     """``os.environ`` with the plugins and their modules on ``PYTHONPATH``."""
     path = os.pathsep.join([str(PLUGINS), str(HERE), os.environ.get("PYTHONPATH", "")])
     return dict(os.environ, PYTHONPATH=path.rstrip(os.pathsep))
+
+
+class FakeEntryPoint:
+    """An entry point of package ``dist`` whose ``load()`` gives ``target`` (or raises it)."""
+
+    def __init__(self, name: str, value: str, dist: str, target):
+        self.name, self.value, self.dist, self._target = name, value, SimpleNamespace(name=dist), target
+
+    def load(self):
+        if isinstance(self._target, Exception):
+            raise self._target
+        return self._target

@@ -11,13 +11,12 @@ import warnings
 from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from plugin_corner_models import ExactStop
-from plugin_regen import plugin_env, regen_plugins
+from plugin_regen import FakeEntryPoint as _EP, plugin_env, regen_plugins
 from postproc.errors import ReposError
 from postproc.sim import corner_models, load_profile, simulate_polyline
 from postproc.sim.corner_models.arc import Arc
@@ -25,16 +24,6 @@ from postproc.sim.corner_models.base import CornerModel
 from postproc.sim.transitions import blend_distance_mm, corner_speed_mm_s
 
 ZIGZAG = np.array([[0, 0, 0], [10, 0, 0], [10, 10, 0], [20, 10, 0], [20, 20, 0.0]])
-
-
-class _EP:
-    def __init__(self, name, value, dist, target):
-        self.name, self.value, self.dist, self._target = name, value, SimpleNamespace(name=dist), target
-
-    def load(self):
-        if isinstance(self._target, Exception):
-            raise self._target
-        return self._target
 
 
 def test_builtins_register_through_the_entry_point_group():

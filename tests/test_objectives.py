@@ -8,14 +8,13 @@ import subprocess
 import sys
 from importlib import metadata
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from _regen_helpers import lcnc_profile, s_curve
 from plugin_objectives import LeastTurn
-from plugin_regen import plugin_env, regen_plugins
+from plugin_regen import FakeEntryPoint as _EP, plugin_env, regen_plugins
 from postproc.errors import ReposError
 from postproc.pipeline import PostSettings, post_file
 from postproc.regen import RegenSettings, choose_chain, objectives, regenerate_curve
@@ -30,16 +29,6 @@ from postproc.regen.portfolio import GROUP_ALTERNATIVES
 SAMPLE = Path(__file__).resolve().parents[1] / "samples" / "s_lower_baseline_isochord_F15000.nc"
 USER_NAMES = ("angle-cap", "auto", "corner-speed", "optimal", "paper")
 F = 15000.0
-
-
-class _EP:
-    def __init__(self, name, value, dist, target):
-        self.name, self.value, self.dist, self._target = name, value, SimpleNamespace(name=dist), target
-
-    def load(self):
-        if isinstance(self._target, Exception):
-            raise self._target
-        return self._target
 
 
 @pytest.fixture(scope="module")
