@@ -15,103 +15,57 @@ from __future__ import annotations
 
 import argparse
 import sys
+
 from ..errors import Code
+from ..settings import Setting
 
 HELP = "post a program into a controller dialect (the default command)"
 
-POINTS = ("original", "iso-chord", "corner-aware")
+#: options of the post command that no settings dataclass carries (the command line's own)
+OUTPUT = Setting(None, "output file, '-' for stdout (a folder in batch mode)", flag="--output",
+                 short="-o", metavar="OUT", name="output", type=str)
+CL_TOLERANCE = Setting(None, "chord tolerance of the regenerated CL points alone (the old "
+                       "--tolerance; the blend tolerance is then not budgeted)",
+                       flag="--cl-tolerance", metavar="MM", gt=0, name="cl_tolerance",
+                       type=float | None)
+
+#: (argument group, settings class, the settings it offers as options), in --help order
+_GROUPS = (
+    (None, "PostSettings", ("dialect", "dialect_config", "force", "verify")),
+    ("input", "ReadSettings", ("format", "input_dialect", "apt_msys")),
+    ("CL points", "RegenSettings", ("points", "tolerance_mm", "cl_tolerance",
+                                    "fit_tolerance_mm", "corner_angle_deg", "weight",
+                                    "objective", "judge", "fast_path", "max_segment_mm",
+                                    "dump_curves_dir")),
+    ("machine", "PostSettings", ("machine", "machine_set")),
+    ("output", "EmitSettings", ("units", "program_number", "block_numbers", "smoothing",
+                                "capture", "capture_scope", "blend_tolerance_mm")),
+)
 
 
-def _positive(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not v > 0 or v != v or v == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a positive number, not {text}")
-    return v
+def _classes() -> dict[str, type]:
+    from ..emit.settings import EmitSettings
+    from ..parse.settings import ReadSettings
+    from ..pipeline import PostSettings
+    from ..regen.settings import RegenSettings
 
-
-def _program_number(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError("program numbers start at 1 (O0 is never written)")
-    return v
+    return {"PostSettings": PostSettings, "ReadSettings": ReadSettings,
+            "RegenSettings": RegenSettings, "EmitSettings": EmitSettings}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..parse.formats import format_names
+    """The post options, each derived from its declaration (``postproc.settings``)."""
+    from ..settings import declared
+    from ..settings_cli import add_option
 
+    classes = _classes()
     parser.add_argument("inputs", nargs="+", metavar="IN", help="input program(s)")
-    parser.add_argument("-o", "--output", metavar="OUT", default=None,
-                        help="output file, '-' for stdout (a folder in batch mode)")
-    parser.add_argument("--dialect", default="rs274", metavar="NAME",
-                        help="output dialect (see `repost dialects`; default rs274)")
-    parser.add_argument("--dialect-config", metavar="FILE", default=None,
-                        help="TOML file overriding dialect settings (docs/dialects.md)")
-    parser.add_argument("--force", action="store_true",
-                        help="overwrite an existing output (or the input)")
-    parser.add_argument("--no-verify", action="store_true",
-                        help="skip the self-verification of the output")
-    g = parser.add_argument_group("input")
-    g.add_argument("--input-format", choices=("auto", *format_names()), default="auto",
-                   help="input format (default: detected by content)")
-    g.add_argument("--input-dialect", default="auto", metavar="NAME",
-                   help="input dialect: auto, rs274, fanuc, gnc62, linuxcnc (G-code); apt, nx (CL)")
-    g.add_argument("--apt-msys", choices=("auto", "apply", "keep"), default="auto",
-                   help="APT MSYS/: auto (default: apply, but keep a Z-flipping frame of a file "
-                        "whose tool vectors are all (0,0,1)), apply the transform to the program "
-                        "frame, or keep CL coordinates as written (post NX CLSF in its MCS)")
-    g = parser.add_argument_group("CL points")
-    g.add_argument("--points", choices=POINTS, default="original",
-                   help="original keeps every CL point (pure re-post)")
-    g.add_argument("--tolerance", type=_positive, default=0.01, metavar="MM",
-                   help="bound on the executed path's distance from the input: CL deviation + "
-                        "controller blending (default 0.01 mm; docs/method.md section 7)")
-    g.add_argument("--cl-tolerance", type=_positive, default=None, metavar="MM",
-                   help="chord tolerance of the regenerated CL points alone (the old "
-                        "--tolerance; the blend tolerance is then not budgeted)")
-    g.add_argument("--fit-tolerance", type=_positive, default=0.001, metavar="MM",
-                   help="refit tolerance (default 0.001 mm)")
-    g.add_argument("--corner-angle", type=_positive, default=None, metavar="DEG",
-                   help="corner detection angle (default: the regeneration stage's)")
-    g.add_argument("--weight", type=float, default=0.5, help="objective weight w (default 0.5)")
-    g.add_argument("--objective", default="auto", help="corner-aware objective (default auto)")
-    g.add_argument("--judge", choices=("context", "alone"), default="context",
-                   help="objective auto judges each piece between its neighbouring moves "
-                        "(context, default) or rest to rest (alone: faster to compute)")
-    g.add_argument("--no-fast-path", dest="fast_path", action="store_false", default=True,
-                   help="refit every piece, also those predicted within 0.5%% of the "
-                        "straight-line bound (slower to post)")
-    g.add_argument("--max-segment", type=_positive, default=None, metavar="MM",
-                   help="longest regenerated segment")
-    g.add_argument("--dump-curves", metavar="DIR", default=None,
-                   help="write the refit curves to DIR")
-    g = parser.add_argument_group("machine")
-    g.add_argument("--machine", metavar="NAME|FILE", default=None,
-                   help="machine profile (built-in name or TOML file)")
-    g.add_argument("--machine-set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override one machine profile value (repeatable)")
-    g = parser.add_argument_group("output")
-    g.add_argument("--units", choices=("input", "mm", "inch"), default="input",
-                   help="output units (default: keep the input's)")
-    g.add_argument("--program-number", type=_program_number, default=None, metavar="N",
-                   help="program number (dialects with an O line; overrides the input's)")
-    g.add_argument("--block-numbers", dest="block_numbers", action="store_true", default=None,
-                   help="write N numbers")
-    g.add_argument("--no-block-numbers", dest="block_numbers", action="store_false",
-                   help="do not write N numbers")
-    g.add_argument("--smoothing", action="store_true",
-                   help="switch the dialect's smoothing mode on around cutting (per tool)")
-    g.add_argument("--capture", metavar="WORDS", default=None,
-                   help='data-capture words, e.g. "A3 D576 C2" (gnc62: G237 ... / G238)')
-    g.add_argument("--capture-scope", choices=("program", "tool", "run"), default="program",
-                   help="one capture per program, per tool or per cutting run")
-    g.add_argument("--blend-tolerance", type=_positive, default=None, metavar="MM",
-                   help="path blending tolerance (linuxcnc G64 P; default: machine profile)")
+    add_option(parser, OUTPUT)
+    for title, cls, names in _GROUPS:
+        group = parser.add_argument_group(title) if title else None
+        table = {**declared(classes[cls]), "cl_tolerance": CL_TOLERANCE}
+        for name in names:
+            add_option(parser, table[name], group)
     try:
         from ..batch.command import add_batch_arguments
     except ImportError:  # pragma: no cover - batch package absent
@@ -119,44 +73,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_batch_arguments(parser)
 
 
+def _values(cls: type, args: argparse.Namespace, **changes):
+    """An instance of settings ``cls`` from the options it declares (the rest: defaults)."""
+    from ..settings import declared
+
+    kw = {n: getattr(args, s.option_dest) for n, s in declared(cls).items()
+          if s.flag and hasattr(args, s.option_dest)}
+    return cls(**{**kw, **changes})
+
+
 def build_settings(args: argparse.Namespace):
     """:class:`~postproc.pipeline.PostSettings` from the parsed options."""
-    from ..emit.settings import EmitSettings
-    from ..parse.settings import ReadSettings
-    from ..pipeline import PostSettings
     from ..regen.cache import default_cache_dir
-    from ..regen.settings import RegenSettings
 
-    machine_set = tuple(getattr(args, "machine_overrides", None) or ()) + tuple(args.machine_set)
+    classes = _classes()
+    chord_mm = args.cl_tolerance or args.tolerance
     config = args.dialect_config
     overrides = getattr(args, "dialect_overrides", None)
     if overrides and not config:
         config = dict(overrides)
-    return PostSettings(
-        dialect=args.dialect,
+    return _values(
+        classes["PostSettings"], args,
         dialect_config=config,
-        read=ReadSettings(format=args.input_format, input_dialect=args.input_dialect,
-                          apt_msys=args.apt_msys,
-                          arc_chord_tol_mm=args.cl_tolerance or args.tolerance),
-        emit=EmitSettings(program_number=args.program_number, block_numbers=args.block_numbers,
-                          units=args.units, smoothing=args.smoothing, capture=args.capture,
-                          capture_scope=args.capture_scope,
-                          blend_tolerance_mm=args.blend_tolerance),
-        regen=RegenSettings(points=args.points,
-                            tolerance_mm=args.cl_tolerance or args.tolerance,
-                            fit_tolerance_mm=args.fit_tolerance,
-                            corner_angle_deg=args.corner_angle, objective=args.objective,
-                            weight=args.weight, max_segment_mm=args.max_segment,
-                            dump_curves_dir=args.dump_curves,
-                            judge=getattr(args, "judge", "context"),
-                            fast_path=getattr(args, "fast_path", True),
-                            cache_dir=default_cache_dir()),
-        verify=not args.no_verify,
-        force=args.force,
-        machine=args.machine,
-        machine_set=tuple(str(s) for s in machine_set),
+        read=_values(classes["ReadSettings"], args, arc_chord_tol_mm=chord_mm),
+        emit=_values(classes["EmitSettings"], args),
+        regen=_values(classes["RegenSettings"], args, tolerance_mm=chord_mm,
+                      cache_dir=default_cache_dir()),
+        machine_set=tuple(args.machine_set),
         jobs=max(1, int(getattr(args, "jobs", None) or 1)),
-        tolerance_mm=None if getattr(args, "cl_tolerance", None) else args.tolerance,
+        tolerance_mm=None if args.cl_tolerance else args.tolerance,
     )
 
 

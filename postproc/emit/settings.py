@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..settings import setting
+
 CAPTURE_SCOPES = ("program", "tool", "run")
 UNITS = ("input", "mm", "inch")
 
@@ -23,11 +25,21 @@ class EmitSettings:
     ``G64 P``).  ``header_comment``: one comment written after the header.
     """
 
-    program_number: int | None = None
-    block_numbers: bool | None = None
-    units: str = "input"
-    smoothing: bool = False
-    capture: str | None = None
-    capture_scope: str = "program"
-    blend_tolerance_mm: float | None = None
+    program_number: int | None = setting(
+        None, "program number (dialects with an O line; overrides the input's)",
+        flag="--program-number", metavar="N", ge=1,
+        why="program numbers start at 1 (O0 is never written)")
+    block_numbers: bool | None = setting(None, "write N numbers (default: the dialect's)",
+                                         flag="--block-numbers")
+    units: str = setting("input", "output units (input: keep the input's)", flag="--units",
+                         choices=UNITS)
+    smoothing: bool = setting(False, "switch the dialect's smoothing mode on around cutting "
+                              "(per tool)", flag="--smoothing")
+    capture: str | None = setting(None, 'data-capture words, e.g. "A3 D576 C2" '
+                                  "(gnc62: G237 ... / G238)", flag="--capture", metavar="WORDS")
+    capture_scope: str = setting("program", "one capture per program, per tool or per "
+                                 "cutting run", flag="--capture-scope", choices=CAPTURE_SCOPES)
+    blend_tolerance_mm: float | None = setting(
+        None, "path blending tolerance (linuxcnc G64 P; default: the machine profile's)",
+        flag="--blend-tolerance", dest="blend_tolerance", metavar="MM", gt=0)
     header_comment: str | None = None

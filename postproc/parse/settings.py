@@ -4,6 +4,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..settings import setting
+
+APT_MSYS_MODES = ("auto", "apply", "keep")
+
+
+def _format_choices() -> tuple[str, ...]:
+    """``auto`` and the input formats of the ``repost.formats.v1`` registry."""
+    from .formats import format_names
+
+    return ("auto", *format_names())
+
 
 @dataclass(frozen=True)
 class ReadSettings:
@@ -16,8 +27,11 @@ class ReadSettings:
     The ``max_*`` bounds cap what crafted input can cost.
     """
 
-    format: str = "auto"
-    input_dialect: str = "auto"
+    format: str = setting("auto", "input format (default: detected by content)",
+                          flag="--input-format", choices=_format_choices)
+    input_dialect: str = setting(
+        "auto", "input dialect: auto, rs274, fanuc, gnc62, linuxcnc (G-code); apt, nx (CL)",
+        flag="--input-dialect", metavar="NAME")
     encoding: str = "auto"              # auto: UTF-8, else Latin-1 for comment bytes
     max_line_length: int = 65536        # characters per line (RP106)
     max_words_per_line: int = 256       # RP114
@@ -29,7 +43,11 @@ class ReadSettings:
     max_feed_mm_min: float = 1.0e7
     strict_lark: bool = False           # True: every line through the Lark grammar (no fast path)
     default_feed_mm_min: float | None = None   # feed of curve files without "feed_mm_min" (--feed)
-    apt_msys: str = "auto"              # APT MSYS/: "auto" | "apply" (to the program frame) | "keep" (as written, MCS)
+    apt_msys: str = setting(
+        "auto", "APT MSYS/: auto (apply, but keep a Z-flipping frame of a file whose tool "
+        "vectors are all (0,0,1)), apply the transform to the program frame, or keep CL "
+        "coordinates as written (post NX CLSF in its MCS)",
+        flag="--apt-msys", choices=APT_MSYS_MODES)
     max_shapes: int = 4096              # line shapes cached by the G-code fast path
     arc_chord_tol_mm: float = 0.01      # APT CIRCLE/ in a tilted plane -> chords within this (--tolerance)
     arc_radius_tol_mm: float = 0.005    # |start radius - end radius| allowed (RP202) ...

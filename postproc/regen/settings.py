@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 from ..errors import Code
+from ..settings import check, declared, setting, show
 
 POINTS_MODES = ("original", "iso-chord", "corner-aware")
 #: corner-aware objectives (postproc.regen.corner / postproc.regen.optimal); "auto" = measured best
@@ -20,53 +22,65 @@ class RegenSettings:
     chosen by ``objective``).  Lengths in mm, angles in degrees.
     """
 
-    points: str = "original"
-    tolerance_mm: float = 0.01          # E: chord error bound of every output segment
-    fit_tolerance_mm: float = 0.001     # refit curve within this of every input CL point
-    corner_angle_deg: float | None = None   # None: the documented default of postproc.regen
-    objective: str = "auto"             # corner-aware objective; auto = the measured best
-    weight: float = 0.5                 # w of the reconstructed paper objective
-    max_segment_mm: float | None = None
-    point_penalty_s: float | None = None    # per-point time penalty of the global optimiser
-    dump_curves_dir: str | None = None  # --dump-curves DIR
+    points: str = setting("original", "original keeps every CL point (pure re-post)",
+                          flag="--points", choices=POINTS_MODES)
+    #: E: chord error bound of every output segment
+    tolerance_mm: float = setting(
+        0.01, "bound on the executed path's distance from the input: CL deviation + "
+        "controller blending, mm (docs/method.md section 7)",
+        flag="--tolerance", dest="tolerance", metavar="MM", gt=0)
+    #: the refit curve is within this of every input CL point
+    fit_tolerance_mm: float = setting(0.001, "refit tolerance, mm", flag="--fit-tolerance",
+                                      dest="fit_tolerance", metavar="MM", gt=0)
+    corner_angle_deg: float | None = setting(
+        None, "corner detection angle (default: the regeneration stage's)",
+        flag="--corner-angle", metavar="DEG", gt=0, le=180)
+    objective: str = setting("auto", "corner-aware objective; auto = the measured best",
+                             flag="--objective")
+    weight: float = setting(0.5, "objective weight w of the reconstructed paper objective",
+                            flag="--weight", ge=0.0, le=1.0)
+    max_segment_mm: float | None = setting(None, "longest regenerated segment",
+                                           flag="--max-segment", metavar="MM", gt=0)
+    point_penalty_s: float | None = setting(None, "per-point time penalty of the global "
+                                            "optimiser", ge=0.0)
+    dump_curves_dir: str | None = setting(None, "write the refit curves to DIR",
+                                          flag="--dump-curves", metavar="DIR")
     # --- added by the regeneration stage (issue 5) ---
     angle_cap_deg: float = 2.0          # turning-angle cap of the angle-cap baseline objective
-    samples_per_segment: int = 16       # candidate density: samples per iso-chord segment
+    samples_per_segment: int = setting(16, "candidate density: samples per iso-chord segment",
+                                       ge=4, le=64)
     min_run_moves: int = 4              # shorter pieces pass through unchanged
     keep_curves: bool = True            # attach the fitted geomdl curve to regenerated runs
-    #: objective auto judges a piece "alone" (rest to rest) or in "context" (between the
-    #: neighbouring moves of its run, as the program runs it; --judge)
-    judge: str = "context"
-    #: objective auto keeps a piece as programmed, without refitting it, when it is
-    #: predicted within 0.5 % of the straight-line bound (--no-fast-path: refit every
-    #: piece; slower, and on short-piece rasters a little faster to run)
-    fast_path: bool = True
+    judge: str = setting(
+        "context", "objective auto judges each piece between its neighbouring moves "
+        "(context, as the program runs it) or rest to rest (alone: faster to compute)",
+        flag="--judge", choices=JUDGE_MODES)
+    fast_path: bool = setting(
+        True, "refit every piece, also those predicted within 0.5% of the straight-line "
+        "bound (slower to post; on short-piece rasters a little faster to run)",
+        flag="--no-fast-path", negate=True)
     #: directory of the content-addressed cache of regenerated groups
     #: (:mod:`postproc.regen.cache`); None: no cache
     cache_dir: str | None = None
 
     def validate(self) -> "RegenSettings":
-        """Raise RP402 on an impossible combination."""
+        """Raise RP402 on a value outside its declaration or an impossible combination."""
         from ..errors import ReposError
 
-        if self.points not in POINTS_MODES:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"unknown --points {self.points!r}", hint="use " + "|".join(POINTS_MODES))
+        for s in declared(RegenSettings).values():   # type, range and choices
+            value = getattr(self, s.name)
+            try:
+                check(s, value)
+            except ValueError as exc:
+                what = s.flag or s.name
+                raise ReposError(Code.INVALID_REGEN_SETTINGS, f"{what} {show(value)}: {exc}",
+                                 hint="use " + "|".join(s.allowed()) if s.choices else None
+                                 ) from None
         if self.objective not in OBJECTIVES:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"unknown --objective {self.objective!r}", hint="use " + "|".join(OBJECTIVES))
-        if not (self.tolerance_mm > 0 and self.fit_tolerance_mm > 0):
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, "--tolerance and --fit-tolerance must be > 0")
+            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"unknown --objective {self.objective!r}",
+                             hint="use " + "|".join(OBJECTIVES))
         if self.fit_tolerance_mm >= self.tolerance_mm:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"--fit-tolerance {self.fit_tolerance_mm} must be below --tolerance {self.tolerance_mm}")
-        if not 0.0 <= self.weight <= 1.0:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"--weight {self.weight} must be in [0, 1]")
-        if self.max_segment_mm is not None and self.max_segment_mm <= 0:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, "--max-segment must be > 0")
-        if self.corner_angle_deg is not None and not 0 < self.corner_angle_deg <= 180:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, "--corner-angle must be in (0, 180]")
-        if self.point_penalty_s is not None and self.point_penalty_s < 0:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, "point penalty must be >= 0")
-        if self.judge not in JUDGE_MODES:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"unknown --judge {self.judge!r}", hint="use " + "|".join(JUDGE_MODES))
-        if not 4 <= self.samples_per_segment <= 64:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, "samples_per_segment must be in [4, 64]")
+            raise ReposError(Code.INVALID_REGEN_SETTINGS,
+                             f"--fit-tolerance {self.fit_tolerance_mm} must be below "
+                             f"--tolerance {self.tolerance_mm}")
         return self
