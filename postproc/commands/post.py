@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 
 from ..errors import Code
 from ..settings import Setting
@@ -43,6 +44,13 @@ _GROUPS = (
 )
 
 
+def _format_choices() -> tuple[str, ...]:
+    """``auto`` and the input formats of the ``repost.formats.v1`` registry."""
+    from ..parse.formats import format_names
+
+    return ("auto", *format_names())
+
+
 def _classes() -> dict[str, type]:
     from ..emit.settings import EmitSettings
     from ..parse.settings import ReadSettings
@@ -65,7 +73,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         group = parser.add_argument_group(title) if title else None
         table = {**declared(classes[cls]), "cl_tolerance": CL_TOLERANCE}
         for name in names:
-            add_option(parser, table[name], group)
+            s = table[name]
+            if name == "format":           # the registry's names, asked when needed
+                s = replace(s, choices=_format_choices)
+            add_option(parser, s, group)
     try:
         from ..batch.command import add_batch_arguments
     except ImportError:  # pragma: no cover - batch package absent
@@ -149,7 +160,6 @@ def _post_one(args: argparse.Namespace, settings):
     standard output); returns ``(result, lines)``, ``lines`` the prediction to print
     (:func:`_prediction`).  With ``-o -`` the program is posted to a private temporary file
     first, so the prediction can read it (printed on stderr, after the program)."""
-    from dataclasses import replace
 
     from ..emit.output import place, private_dir, resolve_target
     from ..errors import ReposError, about_input
@@ -220,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"repost: error: {usage}", file=sys.stderr)
             return 2
         if batch:
-            from dataclasses import replace  # batch: files in parallel, not runs / reads
+            # batch: files in parallel, not runs / reads
 
             return run_batch_command(args.inputs, args.output,
                                      replace(settings, jobs=1, parallel_verify=False), args)

@@ -9,13 +9,6 @@ from ..settings import setting
 APT_MSYS_MODES = ("auto", "apply", "keep")
 
 
-def _format_choices() -> tuple[str, ...]:
-    """``auto`` and the input formats of the ``repost.formats.v1`` registry."""
-    from .formats import format_names
-
-    return ("auto", *format_names())
-
-
 @dataclass(frozen=True)
 class ReadSettings:
     """How to read a program.
@@ -27,8 +20,10 @@ class ReadSettings:
     The ``max_*`` bounds cap what crafted input can cost.
     """
 
+    #: ``auto`` or a name of the ``repost.formats.v1`` registry (the command line offers
+    #: those as choices: ``postproc.commands.post``)
     format: str = setting("auto", "input format (default: detected by content)",
-                          flag="--input-format", choices=_format_choices)
+                          flag="--input-format")
     input_dialect: str = setting(
         "auto", "input dialect: auto, rs274, fanuc, gnc62, linuxcnc (G-code); apt, nx (CL)",
         flag="--input-dialect", metavar="NAME")
