@@ -159,6 +159,42 @@ def optional_type(tp: Any) -> tuple[bool, Any]:
     return False, tp
 
 
+class SettingError(ValueError):
+    """A value or key of a settings table that its declaration refuses; ``key`` is the
+    path below the table, ``unknown``: no such setting (RP601, else RP602)."""
+
+    def __init__(self, key: tuple[str, ...], message: str, *, unknown: bool = False,
+                 hint: str | None = None) -> None:
+        super().__init__(message)
+        self.key, self.unknown, self.hint = key, unknown, hint
+
+
+def check_table(cls: type, table: Any, *, text: bool = False) -> dict[str, Any]:
+    """``{name: value}`` of a TOML table checked against ``cls``'s declared settings
+    (:class:`SettingError` naming the key); a nested table becomes its dataclass."""
+    if not isinstance(table, dict):
+        raise SettingError((), f"expected a table, got {show(table)}")
+    known = declared(cls)
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        s = known.get(key)
+        if s is None:
+            import difflib
+
+            near = difflib.get_close_matches(key, list(known), n=3)
+            raise SettingError((key,), f"unknown setting {key!r}", unknown=True,
+                               hint=("did you mean " + " or ".join(near) + "?") if near else
+                               "known keys: " + ", ".join(known))
+        try:
+            out[key] = check(s, value, text=text)
+        except SettingError as exc:
+            raise SettingError((key, *exc.key), str(exc), unknown=exc.unknown,
+                               hint=exc.hint) from None
+        except ValueError as exc:
+            raise SettingError((key,), str(exc)) from None
+    return out
+
+
 def check(s: Setting, value: Any, *, text: bool = False) -> Any:
     """``value`` (a TOML value) converted to ``s``'s type and checked against its range
     and choices; ``ValueError`` says why not.  ``text``: strings may spell numbers and
@@ -200,6 +236,8 @@ def _typed(tp: Any, value: Any, text: bool) -> Any:
         return value
     if typing.get_origin(tp) is tuple:
         return _tuple(tp, value, text)
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp) and isinstance(value, dict):
+        return tp(**check_table(tp, value, text=text))      # a nested table
     if tp is typing.Any or not isinstance(tp, type) or isinstance(value, tp):
         return value
     raise ValueError(f"expected a {tp.__name__}, got {show(value)}")

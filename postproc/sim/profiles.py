@@ -13,19 +13,21 @@
 from __future__ import annotations
 
 import difflib
-import re
-import tomllib
 from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
 from ..errors import Code, ReposError
+from ..settings_toml import TomlDoc, parse_toml, read_toml, toml_value
 from .profile import (FIELD_NAMES, KINEMATICS_KEYS, MachineProfile, check_kinematics,
                       check_value)
 
 _UNIT_SUFFIXES = ("_mm_min", "_mm_s", "_mm_s2", "_mm_s3", "_mm", "_s", "_ms", "_m_s",
                   "_m_s2", "_in_min", "_1_s", "_deg", "_rad", "_hz", "_m")
+
+
+_WHAT = "machine profile"
 
 
 def builtin_names() -> list[str]:
@@ -52,23 +54,23 @@ def _unknown_key(key: str, **loc) -> ReposError:
     return ReposError(Code.UNKNOWN_SETTINGS_KEY, f"unknown machine profile key {key!r}", hint=hint, **loc)
 
 
-def _locate(text: str, key: str) -> tuple[int, int, str | None]:
-    pat = re.compile(r"^\s*" + re.escape(key) + r"\s*=")
-    for i, line in enumerate(text.splitlines(), 1):
-        if pat.match(line):
-            return i, line.index(key) + 1, line
-    return 0, 0, None
+def _where(doc: TomlDoc, keypath: tuple[str, ...]) -> dict:
+    """The location of ``keypath`` in a profile file (keys may sit in a ``[machine]`` table)."""
+    for path in (keypath, ("machine",) + keypath):
+        if path in doc.positions:
+            line, col = doc.positions[path]
+            return dict(file=doc.path, line=line, col=col, source_line=doc.lines[line - 1])
+    return dict(file=doc.path, line=0, col=0, source_line=None)
 
 
-def _apply(values: dict, base: MachineProfile, *, file: str, text: str) -> MachineProfile:
+def _apply(values: dict, base: MachineProfile, doc: TomlDoc) -> MachineProfile:
     changes = {}
     for key, value in values.items():
-        line, col, src = _locate(text, key)
-        loc = dict(file=file, line=line, col=col, source_line=src)
+        loc = _where(doc, (key,))
         if key not in FIELD_NAMES:
             raise _unknown_key(key, **loc)
         if key == "kinematics" and isinstance(value, dict):
-            changes[key] = _kinematics_table(value, file=file, text=text)
+            changes[key] = _kinematics_table(value, doc)
             continue
         if isinstance(value, dict):
             raise ReposError(Code.INVALID_SETTINGS_VALUE, f"{key}: expected a value, not a table", **loc)
@@ -80,20 +82,16 @@ def _apply(values: dict, base: MachineProfile, *, file: str, text: str) -> Machi
     return replace(base, **changes)
 
 
-def _kinematics_table(table: dict, *, file: str, text: str):
-    """The ``[kinematics]`` table, each key checked and located in ``text``."""
-    lines = text.splitlines()
-    start = next((i for i, ln in enumerate(lines) if ln.strip().startswith("[kinematics]")), 0)
+def _kinematics_table(table: dict, doc: TomlDoc):
+    """The ``[kinematics]`` table, each key checked and located in the file."""
     kin = check_kinematics({})
     for key, value in table.items():
-        line, col, src = _locate("\n".join(lines[start:]), key)
-        loc = dict(file=file, line=line + start if line else 0, col=col, source_line=src)
         try:
             kin = check_kinematics({key: value}, kin)
         except ValueError as exc:
             code = 601 if str(exc).startswith("unknown key") else 602
             raise ReposError(code, f"{exc}", hint="see docs/kinematics.md for the keys",
-                             **loc) from None
+                             **_where(doc, ("kinematics", key))) from None
     return kin
 
 
@@ -111,11 +109,7 @@ def _parse_override(item: str, index: int) -> tuple[str, object]:
                              hint="kinematics keys: " + ", ".join(KINEMATICS_KEYS))
     elif key not in FIELD_NAMES:
         raise _unknown_key(key, file=file, line=index, col=1, source_line=item)
-    try:   # TOML syntax for the value (numbers, true/false, "strings", [lists])
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = raw
-    return key, value
+    return key, toml_value(raw)
 
 
 def check_profile(p: MachineProfile, *, file: str = "<profile>") -> MachineProfile:
@@ -142,7 +136,7 @@ def default_machine(dialect) -> str | None:
     return getattr(dialect, "machine", "") or None
 
 
-def resolve_machine(spec: str | None, overrides: Sequence[str] = (), *, dialect=None,
+def resolve_machine(spec: str | None, overrides: Sequence = (), *, dialect=None,
                     needed: bool = False) -> MachineProfile | None:
     """The machine profile of a post, predict, report or plot -- the only place it is chosen.
 
@@ -173,41 +167,35 @@ def settings_machine(settings, dialect) -> MachineProfile:
                            dialect=dialect, needed=True)
 
 
-def load_profile(spec: str, overrides: Sequence[str] = ()) -> MachineProfile:
+def load_profile(spec: str, overrides: Sequence = ()) -> MachineProfile:
     """The profile named ``spec`` (built-in name, ``default``, or TOML path) with
-    ``overrides`` applied."""
+    ``overrides`` applied in order: ``key=value`` strings (``--machine-set``, checked
+    here, located as ``<--machine-set>:N``) or ``(key, value)`` pairs a settings file's
+    ``[machine]`` table gave, already checked (``postproc.config``)."""
     if spec == "default" and not Path(spec).exists():
         spec = DEFAULT
     path = Path(spec)
     names = builtin_names()
     if spec in names:
         res = resources.files("postproc.sim") / "profiles" / f"{spec}.toml"
-        text, file = res.read_text(encoding="utf-8"), f"<builtin {spec}>"
+        doc = parse_toml(res.read_text(encoding="utf-8"), f"<builtin {spec}>", what=_WHAT)
     elif path.suffix == ".toml" or path.exists():
-        file = str(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ReposError(Code.SETTINGS_UNREADABLE, f"machine profile cannot be read: {exc}", file=file) from None
+        doc = read_toml(str(path), what=_WHAT)
     else:
         close = difflib.get_close_matches(spec, names, n=1)
         raise ReposError(Code.UNKNOWN_MACHINE_PROFILE, f"unknown machine profile {spec!r}",
                          hint=(f"did you mean {close[0]!r}? " if close else "")
                          + "built-ins: " + ", ".join(names) + "; or give a .toml file")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        m = re.search(r"line (\d+), column (\d+)", str(exc))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else (0, 0)
-        src = text.splitlines()[line - 1] if 0 < line <= len(text.splitlines()) else None
-        raise ReposError(Code.SETTINGS_UNREADABLE, f"machine profile is not valid TOML: {exc}", file=file,
-                         line=line, col=col, source_line=src) from None
+    data = dict(doc.data)
     if "machine" in data and isinstance(data["machine"], dict):
         data = {**{k: v for k, v in data.items() if k != "machine"}, **data["machine"]}
     if "name" not in data:
         data["name"] = spec if spec in names else path.stem
-    prof = _apply(data, MachineProfile(), file=file, text=text)
+    prof = _apply(data, MachineProfile(), doc)
     for i, item in enumerate(overrides, 1):
+        if isinstance(item, tuple):       # a settings file's [machine] entry, checked there
+            prof = replace(prof, **{item[0]: item[1]})
+            continue
         key, value = _parse_override(item, i)
         try:
             if key.startswith("kinematics."):     # dotted key into the [kinematics] table
@@ -219,4 +207,4 @@ def load_profile(spec: str, overrides: Sequence[str] = ()) -> MachineProfile:
             raise ReposError(Code.INVALID_SETTINGS_VALUE, f"--machine-set {key}={value!r}: {exc}", file="<--machine-set>",
                              line=i, col=len(key) + 2, source_line=item,
                              hint="numbers are plain: the unit is in the key name") from None
-    return check_profile(prof, file=file)
+    return check_profile(prof, file=doc.path)
