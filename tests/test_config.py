@@ -87,8 +87,9 @@ def test_command_line_wins(tmp_path):
                                  "corner_tolerance_mm=0.003"], cwd=str(tmp_path))
     assert args.dialect == "fanuc" and args.tolerance_mm == 0.02
     assert args.machine == "gnc62-kmc400u"
-    # file overrides first, command line after: the later --machine-set wins
-    assert args.machine_set == ["corner_tolerance_mm=0.004", "corner_tolerance_mm=0.003"]
+    # file overrides first (checked (key, value) pairs, never written back out as text),
+    # command line after: the later --machine-set wins
+    assert args.machine_set == [("corner_tolerance_mm", 0.004), "corner_tolerance_mm=0.003"]
     src = args.config_sources
     assert src["tolerance_mm"] == "command line"
     assert src["dialect"] == f"{tmp_path / 'repost.toml'}:1"
@@ -142,8 +143,8 @@ def test_machine_section_is_validated_against_the_profile(tmp_path):
     assert ap.values["machine"] == "linuxcnc-2.9"
     assert ap.machine == {"max_feed_mm_min": 18000.0,
                           "axis_max_accel_mm_s2": (1000.0, 1000.0, 500.0)}
-    assert ap.values["machine_set"] == ["max_feed_mm_min=18000.0",
-                                        "axis_max_accel_mm_s2=[1000.0, 1000.0, 500.0]"]
+    assert ap.values["machine_set"] == [("max_feed_mm_min", 18000.0),
+                                        ("axis_max_accel_mm_s2", (1000.0, 1000.0, 500.0))]
     e = _err(tmp_path, "[machine]\nmax_feed_mm_mn = 1\n")
     assert e.code == 601 and e.line == 2 and "max_feed_mm_min" in (e.hint or "")
     e = _err(tmp_path, '[machine]\n\nmax_accel_mm_s2 = "fast"\n')
@@ -176,7 +177,7 @@ def test_pyproject_tool_table_and_precedence(tmp_path):
     assert args.dialect == "gnc62"
     assert args.config_sources["dialect"] == f"{tmp_path / 'pyproject.toml'}:5"
     assert args.config_machine == {"max_feed_mm_min": 9000.0}
-    assert args.machine_set == ["max_feed_mm_min=9000.0"]
+    assert args.machine_set == [("max_feed_mm_min", 9000.0)]
     e = _err(tmp_path, '[tool.repost]\ndialekt = "x"\n', name="pyproject.toml")
     assert e.code == 601 and e.line == 2
     _write(tmp_path, 'dialect = "fanuc"\n')                  # repost.toml wins
@@ -292,6 +293,6 @@ def test_config_drives_a_real_post(tmp_path, monkeypatch, corpus):
     settings = post.build_settings(args)
     assert settings.dialect == "fanuc" and settings.emit.program_number == 42
     assert settings.machine == "linuxcnc-2.9"
-    assert "corner_tolerance_mm=0.004" in settings.machine_set
+    assert ("corner_tolerance_mm", 0.004) in settings.machine_set
     assert post.run(args) == 0
     assert (tmp_path / "out.nc").read_text().startswith("%\nO0042")
