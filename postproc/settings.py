@@ -21,6 +21,7 @@ location and the RP6xx code).  Stdlib only, so it costs nothing at start-up.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import types
 import typing
@@ -53,13 +54,6 @@ class Setting:
     validator: Callable[[Any], Any] | None = None   # after type and range: value -> value
     name: str = ""
     type: Any = None
-
-    # -- a class attribute (Dialect): the declaration is the default value ----------------
-    def __set_name__(self, owner: type, name: str) -> None:
-        object.__setattr__(self, "name", name)
-
-    def __get__(self, obj: Any, owner: type | None = None) -> Any:
-        return self.default
 
     # -- derived --------------------------------------------------------------------------
     @property
@@ -103,28 +97,44 @@ def setting(default: Any = None, doc: str = "", **kw: Any) -> Any:
 
 
 def attribute(default: Any = None, doc: str = "", **kw: Any) -> Any:
-    """A class attribute declaring a setting of a plain class (``Dialect``); reading it
-    gives ``default``, a subclass overrides it with a plain value."""
+    """A class attribute declaring a setting of a plain class (``Dialect``): the class
+    calls :func:`collect` after its body (and its subclasses', ``__init_subclass__``),
+    which leaves ``default`` as the plain attribute; a subclass overrides it with a
+    plain value."""
     return Setting(default, doc, **kw)
+
+
+def collect(cls: type) -> dict[str, Setting]:
+    """Record the :func:`attribute` declarations of ``cls`` (its own and inherited) in
+    ``cls.__settings__`` and replace its own by their defaults, so reading a setting is a
+    plain class-attribute look-up (the writer reads them per block)."""
+    try:
+        hints = typing.get_type_hints(cls)
+    except (NameError, TypeError):       # a plugin's annotation that does not resolve
+        hints = {}
+    table = dict(getattr(cls, "__settings__", {}))
+    for name, s in list(vars(cls).items()):
+        if isinstance(s, Setting):
+            table[name] = dataclasses.replace(s, name=name,
+                                              type=hints.get(name, type(s.default)))
+            setattr(cls, name, s.default)
+    cls.__settings__ = table
+    return table
 
 
 @cache
 def declared(cls: type) -> dict[str, Setting]:
     """``{name: Setting}`` of every setting ``cls`` declares (with name and type filled in),
     in declaration order; a dataclass's fields without a declaration are left out."""
+    if not dataclasses.is_dataclass(cls):
+        return dict(getattr(cls, "__settings__", None) or collect(cls))
     hints = typing.get_type_hints(cls)
     out: dict[str, Setting] = {}
-    if dataclasses.is_dataclass(cls):
-        for f in dataclasses.fields(cls):
-            s = f.metadata.get(SCHEMA)
-            if s is not None:
-                out[f.name] = dataclasses.replace(s, name=f.name, type=hints[f.name],
-                                                  default=f.default)
-        return out
-    for klass in reversed(cls.__mro__):
-        for name, s in vars(klass).items():
-            if isinstance(s, Setting):
-                out[name] = dataclasses.replace(s, name=name, type=hints.get(name, type(s.default)))
+    for f in dataclasses.fields(cls):
+        s = f.metadata.get(SCHEMA)
+        if s is not None:
+            out[f.name] = dataclasses.replace(s, name=f.name, type=hints[f.name],
+                                              default=f.default)
     return out
 
 
@@ -139,8 +149,8 @@ def show(v: Any) -> str:
     """A value as TOML would spell it (for messages and ``repost config``)."""
     if isinstance(v, bool):
         return "true" if v else "false"
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, str):            # a TOML basic string: control characters escaped
+        return json.dumps(v, ensure_ascii=False)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(show(x) for x in v) + "]"
     if isinstance(v, dict):

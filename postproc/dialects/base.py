@@ -1,8 +1,9 @@
 """The :class:`Dialect` base class: every output decision a controller dialect makes.
 
 A dialect is a small subclass that states only what differs from its parent
-(sqlfluff's dialect style): each decision is a class attribute listed in
-:data:`SETTINGS`, so a TOML file (``--dialect-config``, see
+(sqlfluff's dialect style): each decision is a class attribute declared once
+with :func:`postproc.settings.attribute` (type, default, doc, choices or
+range; :data:`SETTINGS` lists them), so a TOML file (``--dialect-config``, see
 ``postproc.dialects.config``) can override any of them without Python.
 Emission itself is shared: :meth:`Dialect.emit` hands the items to
 ``postproc.emit.writer.Writer``, which reads these attributes.
@@ -25,6 +26,7 @@ from typing import Any, Iterable, Mapping
 from ..model import Item, ProgramInfo
 from ..emit.numbers import NumberFormat
 from ..emit.settings import EmitSettings
+from ..settings import attribute, check, collect
 
 ARC_FORMATS = ("ijk", "r")
 COMMENT_STYLES = ("paren", "semicolon")
@@ -33,71 +35,9 @@ DWELL_FORMATS = ("P", "X")
 DWELL_ALIASES = {"P_seconds": ("P", "s"), "P_ms": ("P", "ms"), "X_seconds": ("X", None)}
 P_UNITS = ("s", "ms")
 CYCLE_WORD_SCOPES = ("cycle", "group")
-
-#: name -> (python type, one-line meaning).  The TOML keys of a dialect config.
-SETTINGS: dict[str, tuple[type, str]] = {
-    "description": (str, "one line shown by `repost dialects`"),
-    "header": (tuple, "lines written first ({program_number}, {program_name} expand)"),
-    "footer": (tuple, "lines written last, after the end code"),
-    "program_number_line": (str, "line after the header holding the program number ('' = none)"),
-    "program_number_min": (int, "smallest allowed program number"),
-    "program_number_max": (int, "largest allowed program number"),
-    "default_program_number": (int, "used when neither the input nor --program-number gives one"),
-    "default_end_code": (str, "end code written when the input has none ('' = none)"),
-    "end_codes": (tuple, "program end codes this controller accepts"),
-    "preamble": (tuple, "safety lines written before the body of non-G-code input"),
-    "block_numbers": (bool, "write N numbers"),
-    "block_number_start": (int, "first N number"),
-    "block_number_step": (int, "N increment"),
-    "block_number_max": (int, "largest N number; numbering wraps to the start after it"),
-    "number_comment_blocks": (bool, "give comment-only blocks an N number too"),
-    "word_order": (str, "address letters in output order ('#' params, '?' verbatim, '(' comments)"),
-    "decimals": (dict, "digits after the point per address, metric output"),
-    "decimals_inch": (dict, "digits after the point per address, inch output"),
-    "force_point": (bool, "always write the decimal point (X80.)"),
-    "trailing_zeros": (bool, "keep zeros after the point (X80.0000)"),
-    "leading_zero": (bool, "write 0.5 rather than .5"),
-    "code_digits": (int, "minimum digits of G and M codes (2: G01, M03)"),
-    "register_digits": (int, "minimum digits of H and D registers (2: H01)"),
-    "space": (str, "separator between words"),
-    "uppercase": (bool, "write words in upper case"),
-    "suppress_motion": (bool, "do not repeat an unchanged modal motion code"),
-    "suppress_feed": (bool, "do not repeat an unchanged F"),
-    "suppress_axes": (bool, "do not repeat unchanged axis words"),
-    "arc_format": (str, "ijk or r"),
-    "arc_turns": (bool, "the P word gives helix turns (RS274NGC)"),
-    "comment_style": (str, "paren: (text); semicolon: ; text"),
-    "keep_comments": (bool, "write comments"),
-    "ascii_only": (bool, "replace non-ASCII characters in comments"),
-    "end_of_block": (str, "text appended to every block (e.g. ';')"),
-    "newline": (str, "line end written to files"),
-    "max_line_length": (int, "longest block in characters (0 = no limit)"),
-    "smoothing_on": (str, "block switching smoothing on ('' = none)"),
-    "smoothing_off": (str, "block switching smoothing off"),
-    "capture_on": (str, "capture start block, {args} = the --capture words ('' = none)"),
-    "capture_off": (str, "capture end block"),
-    "blend": (str, "path blending block, {tolerance} in output units ('' = none)"),
-    "dwell": (str, "G4 dwell word written: P (in dwell_p_unit) or X (seconds)"),
-    "dwell_p_unit": (str, "unit of P in G4 and canned cycles, read and written: s or ms"),
-    "dwell_x": (bool, "read G4 X<seconds> as a dwell (Fanuc)"),
-    "modal_offsets": (bool, "H and D are modal: G43 / G41 without the word keep the last one "
-                            "(Fanuc); else the tool in the spindle (RS274NGC)"),
-    "cycle_words_scope": (str, "canned-cycle R Z Q P stay modal: cycle (while the same cycle "
-                               "code stays, RS274NGC) or group (until G80 / G0-G3, Fanuc)"),
-    "machine": (str, "default machine profile (postproc/sim/profiles) ('' = generic)"),
-    "cycles": (tuple, "canned cycles the controller runs, read and written (G73 G81 ...)"),
-    "cycle_repeat_word": (str, "canned-cycle repeat count word, read and written: L or K"),
-    "work_offsets": (tuple, "work offset codes the controller has (G54 ... G59.3, G54.1)"),
-    "coolant_codes": (dict, "coolant mode -> M code"),
-    "spindle_codes": (dict, "spindle mode -> M code"),
-    "tool_change_code": (str, "M code of a tool change"),
-    "spindle_orient": (str, "block orienting the spindle in a canned cycle written as moves "
-                            "(G76, G87)"),
-    "apt_cycles": (dict, "extra APT cycle name -> G code mappings (e.g. \"DRILL,DEEP\" = \"G83\")"),
-    "apt_insert": (str, "APT INSERT text: comment (default) or verbatim (copied as G-code)"),
-    "tcp_on": (str, "block switching tool-centre-point control on, {tool} = H register ('' = none)"),
-    "tcp_off": (str, "block switching tool-centre-point control off"),
-}
+CYCLE_REPEAT_WORDS = ("L", "K")
+APT_INSERTS = ("comment", "verbatim")
+NEWLINES = ("\n", "\r\n")
 
 
 class Dialect:
@@ -109,73 +49,113 @@ class Dialect:
     """
 
     name: str = "base"
-    description: str = "word-address G-code"
-    header: tuple[str, ...] = ()
-    footer: tuple[str, ...] = ()
-    program_number_line: str = ""
-    program_number_min: int = 1
-    program_number_max: int = 9999
-    default_program_number: int = 1
-    default_end_code: str = "M30"
-    end_codes: tuple[str, ...] = ("M2", "M30")
-    preamble: tuple[str, ...] = ("G90 G17",)
-    block_numbers: bool = False
-    block_number_start: int = 10
-    block_number_step: int = 10
-    block_number_max: int = 99999
-    number_comment_blocks: bool = False
-    word_order: str = "#GXYZABCIJKRPQLDHFSTM?("
-    decimals: dict = {"X": 4, "Y": 4, "Z": 4, "A": 4, "B": 4, "C": 4,
-                      "I": 4, "J": 4, "K": 4, "R": 4, "Q": 4, "F": 3, "S": 0, "P": 3}
-    decimals_inch: dict = {"X": 5, "Y": 5, "Z": 5, "A": 4, "B": 4, "C": 4,
-                           "I": 5, "J": 5, "K": 5, "R": 5, "Q": 5, "F": 4, "S": 0, "P": 3}
-    force_point: bool = True
-    trailing_zeros: bool = False
-    leading_zero: bool = True
-    code_digits: int = 1
-    register_digits: int = 1
-    space: str = " "
-    uppercase: bool = True
-    suppress_motion: bool = True
-    suppress_feed: bool = True
-    suppress_axes: bool = True
-    arc_format: str = "ijk"
-    arc_turns: bool = False
-    comment_style: str = "paren"
-    keep_comments: bool = True
-    ascii_only: bool = True
-    end_of_block: str = ""
-    newline: str = "\n"
-    max_line_length: int = 0
-    smoothing_on: str = ""
-    smoothing_off: str = ""
-    capture_on: str = ""
-    capture_off: str = ""
-    blend: str = ""
-    dwell: str = "P"
-    dwell_p_unit: str = "s"
-    dwell_x: bool = False
-    modal_offsets: bool = False
-    cycle_words_scope: str = "cycle"
-    machine: str = ""
-    cycles: tuple[str, ...] = ("G73", "G81", "G82", "G83", "G84", "G85", "G86", "G87", "G88",
-                               "G89")
-    cycle_repeat_word: str = "L"
-    work_offsets: tuple[str, ...] = ("G54", "G55", "G56", "G57", "G58", "G59", "G59.1", "G59.2",
-                                     "G59.3")
-    coolant_codes: dict = {"flood": "M8", "mist": "M7", "off": "M9"}
-    spindle_codes: dict = {"cw": "M3", "ccw": "M4", "off": "M5"}
-    tool_change_code: str = "M6"
-    spindle_orient: str = "M19"    # orient in an expanded cycle (postproc.emit.cycle_moves)
-    apt_cycles: dict = {}          # extra APT cycle -> G code (postproc.emit.cycles.APT_CYCLES)
-    apt_insert: str = "comment"
-    tcp_on: str = ""               # 5-axis RTCP framing (docs/kinematics.md)
-    tcp_off: str = ""
+    description: str = attribute("word-address G-code", "one line shown by `repost dialects`")
+    header: tuple[str, ...] = attribute(
+        (), "lines written first ({program_number}, {program_name} expand)")
+    footer: tuple[str, ...] = attribute((), "lines written last, after the end code")
+    program_number_line: str = attribute(
+        "", "line after the header holding the program number ('' = none)")
+    program_number_min: int = attribute(1, "smallest allowed program number", ge=0)
+    program_number_max: int = attribute(9999, "largest allowed program number")
+    default_program_number: int = attribute(
+        1, "used when neither the input nor --program-number gives one")
+    default_end_code: str = attribute("M30", "end code written when the input has none "
+                                      "('' = none)")
+    end_codes: tuple[str, ...] = attribute(("M2", "M30"),
+                                           "program end codes this controller accepts")
+    preamble: tuple[str, ...] = attribute(
+        ("G90 G17",), "safety lines written before the body of non-G-code input")
+    block_numbers: bool = attribute(False, "write N numbers")
+    block_number_start: int = attribute(10, "first N number", ge=1)
+    block_number_step: int = attribute(10, "N increment", ge=1)
+    block_number_max: int = attribute(
+        99999, "largest N number; numbering wraps to the start after it")
+    number_comment_blocks: bool = attribute(False, "give comment-only blocks an N number too")
+    word_order: str = attribute(
+        "#GXYZABCIJKRPQLDHFSTM?(",
+        "address letters in output order ('#' params, '?' verbatim, '(' comments)")
+    decimals: dict = attribute({"X": 4, "Y": 4, "Z": 4, "A": 4, "B": 4, "C": 4, "I": 4, "J": 4,
+                                "K": 4, "R": 4, "Q": 4, "F": 3, "S": 0, "P": 3},
+                               "digits after the point per address, metric output")
+    decimals_inch: dict = attribute({"X": 5, "Y": 5, "Z": 5, "A": 4, "B": 4, "C": 4, "I": 5,
+                                     "J": 5, "K": 5, "R": 5, "Q": 5, "F": 4, "S": 0, "P": 3},
+                                    "digits after the point per address, inch output")
+    force_point: bool = attribute(True, "always write the decimal point (X80.)")
+    trailing_zeros: bool = attribute(False, "keep zeros after the point (X80.0000)")
+    leading_zero: bool = attribute(True, "write 0.5 rather than .5")
+    code_digits: int = attribute(1, "minimum digits of G and M codes (2: G01, M03)",
+                                 ge=0, le=3)
+    register_digits: int = attribute(1, "minimum digits of H and D registers (2: H01)",
+                                     ge=0, le=4)
+    space: str = attribute(" ", "separator between words")
+    uppercase: bool = attribute(True, "write words in upper case")
+    suppress_motion: bool = attribute(True, "do not repeat an unchanged modal motion code")
+    suppress_feed: bool = attribute(True, "do not repeat an unchanged F")
+    suppress_axes: bool = attribute(True, "do not repeat unchanged axis words")
+    arc_format: str = attribute("ijk", "ijk or r", choices=ARC_FORMATS)
+    arc_turns: bool = attribute(False, "the P word gives helix turns (RS274NGC)")
+    comment_style: str = attribute("paren", "paren: (text); semicolon: ; text",
+                                   choices=COMMENT_STYLES)
+    keep_comments: bool = attribute(True, "write comments")
+    ascii_only: bool = attribute(True, "replace non-ASCII characters in comments")
+    end_of_block: str = attribute("", "text appended to every block (e.g. ';')")
+    newline: str = attribute("\n", "line end written to files", choices=NEWLINES)
+    max_line_length: int = attribute(0, "longest block in characters (0 = no limit)", ge=0)
+    smoothing_on: str = attribute("", "block switching smoothing on ('' = none)")
+    smoothing_off: str = attribute("", "block switching smoothing off")
+    capture_on: str = attribute(
+        "", "capture start block, {args} = the --capture words ('' = none)")
+    capture_off: str = attribute("", "capture end block")
+    blend: str = attribute("", "path blending block, {tolerance} in output units ('' = none)")
+    dwell: str = attribute("P", "G4 dwell word written: P (in dwell_p_unit) or X (seconds)",
+                           choices=DWELL_FORMATS + tuple(DWELL_ALIASES))
+    dwell_p_unit: str = attribute(
+        "s", "unit of P in G4 and canned cycles, read and written: s or ms", choices=P_UNITS)
+    dwell_x: bool = attribute(False, "read G4 X<seconds> as a dwell (Fanuc)")
+    modal_offsets: bool = attribute(
+        False, "H and D are modal: G43 / G41 without the word keep the last one (Fanuc); "
+        "else the tool in the spindle (RS274NGC)")
+    cycle_words_scope: str = attribute(
+        "cycle", "canned-cycle R Z Q P stay modal: cycle (while the same cycle code stays, "
+        "RS274NGC) or group (until G80 / G0-G3, Fanuc)", choices=CYCLE_WORD_SCOPES)
+    machine: str = attribute("", "default machine profile (postproc/sim/profiles) "
+                             "('' = generic)")
+    cycles: tuple[str, ...] = attribute(
+        ("G73", "G81", "G82", "G83", "G84", "G85", "G86", "G87", "G88", "G89"),
+        "canned cycles the controller runs, read and written (G73 G81 ...)")
+    cycle_repeat_word: str = attribute(
+        "L", "canned-cycle repeat count word, read and written: L or K",
+        choices=CYCLE_REPEAT_WORDS)
+    work_offsets: tuple[str, ...] = attribute(
+        ("G54", "G55", "G56", "G57", "G58", "G59", "G59.1", "G59.2", "G59.3"),
+        "work offset codes the controller has (G54 ... G59.3, G54.1)")
+    coolant_codes: dict = attribute({"flood": "M8", "mist": "M7", "off": "M9"},
+                                    "coolant mode -> M code")
+    spindle_codes: dict = attribute({"cw": "M3", "ccw": "M4", "off": "M5"},
+                                    "spindle mode -> M code")
+    tool_change_code: str = attribute("M6", "M code of a tool change")
+    #: orient in an expanded cycle (postproc.emit.cycle_moves)
+    spindle_orient: str = attribute(
+        "M19", "block orienting the spindle in a canned cycle written as moves (G76, G87)")
+    #: extra APT cycle -> G code (postproc.emit.cycles.APT_CYCLES)
+    apt_cycles: dict = attribute(
+        {}, 'extra APT cycle name -> G code mappings (e.g. "DRILL,DEEP" = "G83")')
+    apt_insert: str = attribute(
+        "comment", "APT INSERT text: comment (default) or verbatim (copied as G-code)",
+        choices=APT_INSERTS)
+    #: 5-axis RTCP framing (docs/kinematics.md)
+    tcp_on: str = attribute(
+        "", "block switching tool-centre-point control on, {tool} = H register ('' = none)")
+    tcp_off: str = attribute("", "block switching tool-centre-point control off")
     #: regular expressions over the first 64 KiB that mark this dialect's input, and file
     #: name endings; a class's *own* hints only (a subclass does not inherit them)
     detect_patterns: tuple[str, ...] = ()
     detect_suffixes: tuple[str, ...] = ()
     detect_priority: int = 0          # higher is tried first
+
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        collect(cls)           # a plugin may declare settings of its own with attribute()
 
     def __init__(self, overrides: Mapping[str, Any] | None = None) -> None:
         self._overrides: dict[str, Any] = {}
@@ -186,7 +166,7 @@ class Dialect:
             if unit is not None:
                 overrides.setdefault("dwell_p_unit", unit)
         for key, value in overrides.items():
-            if key not in SETTINGS:
+            if key not in self.__settings__:
                 raise KeyError(key)
             if isinstance(value, dict) and isinstance(getattr(type(self), key), dict):
                 value = {**getattr(type(self), key), **value}   # partial table override
@@ -199,56 +179,40 @@ class Dialect:
     # -- settings -----------------------------------------------------------------
     def settings(self) -> dict[str, Any]:
         """Every setting with its effective value (``repost dialects --show``)."""
-        return {k: getattr(self, k) for k in SETTINGS}
+        return {k: getattr(self, k) for k in self.__settings__}
 
     def validate(self) -> tuple[str, str] | None:
         """``(key, message)`` of the first invalid setting, or ``None``."""
-        if self.arc_format not in ARC_FORMATS:
-            return "arc_format", f"must be one of {', '.join(ARC_FORMATS)}"
-        if self.comment_style not in COMMENT_STYLES:
-            return "comment_style", f"must be one of {', '.join(COMMENT_STYLES)}"
-        if self.apt_insert not in ("comment", "verbatim"):
-            return "apt_insert", "must be comment or verbatim"
-        if self.dwell not in DWELL_FORMATS:
-            return "dwell", f"must be one of {', '.join(DWELL_FORMATS + tuple(DWELL_ALIASES))}"
-        if self.dwell_p_unit not in P_UNITS:
-            return "dwell_p_unit", f"must be one of {', '.join(P_UNITS)}"
-        if self.cycle_words_scope not in CYCLE_WORD_SCOPES:
-            return "cycle_words_scope", f"must be one of {', '.join(CYCLE_WORD_SCOPES)}"
-        if not 0 <= self.program_number_min <= self.program_number_max:
+        for s in self.__settings__.values():      # the declared choices and ranges
+            if s.choices is not None or s.range_text():
+                try:
+                    check(s, getattr(self, s.name))
+                except ValueError as exc:
+                    return s.name, str(exc)
+        if not self.program_number_min <= self.program_number_max:
             return "program_number_max", "must be >= program_number_min >= 0"
         if not self.program_number_min <= self.default_program_number <= self.program_number_max:
             return "default_program_number", (
                 f"must be within {self.program_number_min}..{self.program_number_max}")
-        if self.block_number_start < 1 or self.block_number_step < 1:
-            return "block_number_step", "block_number_start and block_number_step must be >= 1"
         if self.block_number_max < self.block_number_start:
             return "block_number_max", "must be >= block_number_start"
-        if self.max_line_length < 0:
-            return "max_line_length", "must be >= 0"
         for key in ("decimals", "decimals_inch"):
             for addr, d in getattr(self, key).items():
                 if not (isinstance(addr, str) and len(addr) == 1 and addr.isalpha()):
                     return key, f"address {addr!r} must be one letter"
                 if not isinstance(d, int) or isinstance(d, bool) or not 0 <= d <= 6:
                     return key, f"{addr}: decimals must be an integer 0..6"
-        if not 0 <= self.code_digits <= 3 or not 0 <= self.register_digits <= 4:
-            return "code_digits", "code_digits 0..3 and register_digits 0..4"
         for ch in self.word_order:
             if not (ch.isalpha() or ch in "#?("):
                 return "word_order", f"unexpected character {ch!r}"
         from ..parse.gcode_codes import CYCLES
 
-        if self.cycle_repeat_word not in ("L", "K"):
-            return "cycle_repeat_word", "must be L or K"
         unknown = [c for c in self.cycles if c not in CYCLES]
         if unknown:
             return "cycles", f"{unknown[0]} is not a canned cycle ({', '.join(sorted(CYCLES))})"
         if self.comment_style == "semicolon" and ";" in self.end_of_block:
             return "end_of_block", ("a ';' block end would be read back as part of a "
                                     "semicolon comment (comment_style = \"semicolon\")")
-        if self.newline not in ("\n", "\r\n"):
-            return "newline", "must be \"\\n\" or \"\\r\\n\""
         from .checks import output_text_problem   # what reaches the output text
 
         return output_text_problem(self)
@@ -325,3 +289,9 @@ class Dialect:
     def __repr__(self) -> str:
         extra = f" overrides={sorted(self._overrides)}" if self._overrides else ""
         return f"<dialect {self.name}{extra}>"
+
+
+collect(Dialect)
+#: name -> :class:`~postproc.settings.Setting` of every dialect setting (the TOML keys of
+#: a dialect config), declared once above with :func:`~postproc.settings.attribute`
+SETTINGS = Dialect.__settings__

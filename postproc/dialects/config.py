@@ -1,6 +1,8 @@
 """``--dialect-config FILE``: TOML overrides of any dialect setting, no Python needed.
 
-Top-level keys are the setting names of :data:`postproc.dialects.base.SETTINGS`;
+Top-level keys are the dialect's settings (declared once on
+:class:`postproc.dialects.base.Dialect`, listed in :data:`~postproc.dialects.base.SETTINGS`;
+a plugin dialect's own declarations count too);
 table settings (``decimals``, ``coolant_codes``, ...) are TOML tables and
 merge with the dialect's own table (``decimals = 3`` alone sets every length
 address X Y Z I J K R Q)::
@@ -17,100 +19,62 @@ each located at the key's line in the file.
 
 from __future__ import annotations
 
-import re
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from ..errors import Code, ReposError
-from .base import SETTINGS, Dialect
-
-_TOML_POS = re.compile(r"at line (\d+), column (\d+)")
-
-
-def _locate(text: str | None, key: str) -> tuple[int, int, str | None]:
-    if not text:
-        return 0, 0, None
-    pat = re.compile(r"^\s*\[?\s*" + re.escape(key) + r"\s*[=\]]")
-    for i, line in enumerate(text.splitlines(), 1):
-        m = pat.match(line)
-        if m:
-            return i, line.index(key) + 1, line
-    return 0, 0, None
+from ..settings import Setting, check
+from ..settings_toml import TomlDoc, read_toml
+from .base import Dialect
 
 
-def _convert(key: str, value: Any, typ: type) -> Any:
-    if typ is bool:
-        if not isinstance(value, bool):
-            raise ValueError("must be true or false")
-        return value
-    if typ is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError("must be an integer")
-        return value
-    if typ is str:
-        if not isinstance(value, str):
-            raise ValueError("must be a string")
-        return value
-    if typ is tuple:
-        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            raise ValueError("must be an array of strings")
-        for v in value:   # templates: only the documented fields may appear
-            v.format(program_number=1, program_name="")
-        return tuple(value)
-    if typ is dict:
-        if key.startswith("decimals") and isinstance(value, int) and not isinstance(value, bool):
+def _convert(s: Setting, value: Any) -> Any:
+    """A TOML value for dialect setting ``s``: its declared type, choices and range; a
+    table merges with the dialect's own (``decimals = 3``: every length address)."""
+    if s.type is dict:
+        if s.name.startswith("decimals") and isinstance(value, int) \
+                and not isinstance(value, bool):
             return {a: value for a in "XYZIJKRQ"}     # one number: every length address
         if not isinstance(value, dict):
             raise ValueError("must be a table")
-        if key.startswith("decimals"):
+        if s.name.startswith("decimals"):
             return {str(k).upper(): v for k, v in value.items()}
         if not all(isinstance(v, str) for v in value.values()):
             raise ValueError("values must be strings")
         return dict(value)
-    raise ValueError(f"unsupported type {typ.__name__}")  # pragma: no cover
+    v = check(s, value)
+    if isinstance(v, tuple):      # templates: only the documented fields may appear
+        for line in v:
+            line.format(program_number=1, program_name="")
+    return v
 
 
 def apply_overrides(cls: type[Dialect], data: dict[str, Any], *, file: str = "<config>",
-                    text: str | None = None) -> Dialect:
+                    doc: TomlDoc | None = None) -> Dialect:
     """An instance of ``cls`` with ``data`` applied (located RP601/RP602 on problems)."""
+    known = cls.__settings__
+    doc = doc or TomlDoc(file, data, [], {})
     overrides: dict[str, Any] = {}
     for key, value in data.items():
-        line, col, src = _locate(text, key)
-        if key not in SETTINGS:
-            close = [k for k in SETTINGS if k.split("_")[0] == key.split("_")[0]]
-            raise ReposError(Code.UNKNOWN_SETTINGS_KEY, f"unknown dialect setting {key!r}", file=file, line=line,
-                             col=col, source_line=src,
-                             hint=f"did you mean {', '.join(close[:3])}?" if close else
-                             "see docs/dialects.md for the settings")
+        if key not in known:
+            close = [k for k in known if k.split("_")[0] == key.split("_")[0]]
+            raise doc.error(Code.UNKNOWN_SETTINGS_KEY, (key,), f"unknown dialect setting {key!r}",
+                            hint=f"did you mean {', '.join(close[:3])}?" if close else
+                            "see docs/dialects.md for the settings")
         try:
-            overrides[key] = _convert(key, value, SETTINGS[key][0])
+            overrides[key] = _convert(known[key], value)
         except (ValueError, KeyError, IndexError) as exc:
-            raise ReposError(Code.INVALID_SETTINGS_VALUE, f"invalid value for {key!r}: {exc}", file=file, line=line,
-                             col=col, source_line=src) from None
+            raise doc.error(Code.INVALID_SETTINGS_VALUE, (key,),
+                            f"invalid value for {key!r}: {exc}") from None
     try:
         return cls(overrides)
     except ValueError as exc:
         key, msg = (exc.args + ("",))[:2] if len(exc.args) >= 2 else ("", str(exc))
-        line, col, src = _locate(text, key)
-        raise ReposError(Code.INVALID_SETTINGS_VALUE, f"invalid value for {key!r}: {msg}", file=file, line=line,
-                         col=col, source_line=src) from None
+        raise doc.error(Code.INVALID_SETTINGS_VALUE, (key,),
+                        f"invalid value for {key!r}: {msg}") from None
 
 
 def load_config(path: str | Path, cls: type[Dialect]) -> Dialect:
     """Read ``path`` (TOML) and return ``cls`` with its overrides."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ReposError(Code.SETTINGS_UNREADABLE, f"dialect config cannot be read: {exc}", file=str(path)) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        m = _TOML_POS.search(str(exc))
-        line, col = (int(m.group(1)), int(m.group(2))) if m else (0, 0)
-        lines = text.splitlines()
-        src = lines[line - 1] if 0 < line <= len(lines) else None
-        raise ReposError(Code.SETTINGS_UNREADABLE, f"not valid TOML: {str(exc).split(' (at')[0]}", file=str(path),
-                         line=line, col=col, source_line=src) from None
-    return apply_overrides(cls, data, file=str(path), text=text)
+    doc = read_toml(str(path), what="dialect config")
+    return apply_overrides(cls, doc.data, file=doc.path, doc=doc)
