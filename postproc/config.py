@@ -250,6 +250,7 @@ class Applied:
     dialect: dict[str, Any] = field(default_factory=dict)     # dialect settings
     extra_sources: dict[str, str] = field(default_factory=dict)  # "machine.key" -> source
     path: str | None = None
+    doc: TomlDoc | None = None                                # the file, to locate errors
 
 
 def _unknown(cfg: TomlDoc, keypath: tuple[str, ...], known: Sequence[str], what: str
@@ -332,7 +333,7 @@ def apply_config(parser: argparse.ArgumentParser, cfg: TomlDoc, command: str = "
     if commands is None:
         from .subcommands import COMMANDS
         commands = tuple(COMMANDS)
-    out = Applied(path=cfg.path)
+    out = Applied(path=cfg.path, doc=cfg)
     top = {k: v for k, v in cfg.data.items() if not isinstance(v, dict)}
     tables = {k: v for k, v in cfg.data.items() if isinstance(v, dict)}
     for name in tables:
@@ -351,6 +352,19 @@ def apply_config(parser: argparse.ArgumentParser, cfg: TomlDoc, command: str = "
             a.required = False     # the file provides it
     parser.set_defaults(**out.values)
     return out
+
+
+def check_dialect_table(applied: Applied, name: str) -> None:
+    """The ``[dialect]`` settings checked by dialect ``name``'s declarations now, so a
+    bad key is located in the settings file (RP601 / RP602).  An unknown dialect is left
+    to the command (a usage error)."""
+    from .dialects import registry
+    from .dialects.config import apply_overrides
+
+    reg = registry()
+    cls = reg.load(name) if name in reg.entry_points else None
+    if cls is not None and applied.doc is not None:
+        apply_overrides(cls, applied.dialect, doc=applied.doc, at=("dialect",))
 
 
 # -- the whole parse ------------------------------------------------------
@@ -415,6 +429,8 @@ def parse_args(parser: argparse.ArgumentParser, argv: Sequence[str], *, command:
     if path is not None:
         applied = apply_config(parser, load_config(path), command)
     args = parser.parse_args(list(argv))
+    if applied.dialect and isinstance(getattr(args, "dialect", None), str):
+        check_dialect_table(applied, args.dialect)
     explicit = explicit_dests(parser, argv)
     src = {}
     for a in _actions(parser):

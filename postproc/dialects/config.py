@@ -50,27 +50,29 @@ def _convert(s: Setting, value: Any) -> Any:
 
 
 def apply_overrides(cls: type[Dialect], data: dict[str, Any], *, file: str = "<config>",
-                    doc: TomlDoc | None = None) -> Dialect:
-    """An instance of ``cls`` with ``data`` applied (located RP601/RP602 on problems)."""
+                    doc: TomlDoc | None = None, at: tuple[str, ...] = ()) -> Dialect:
+    """An instance of ``cls`` with ``data`` applied (RP601/RP602 on problems, located in
+    ``doc`` when given, whose table ``at`` holds ``data``: ``("dialect",)`` in a
+    ``repost.toml``)."""
     known = cls.__settings__
     doc = doc or TomlDoc(file, data, [], {})
     overrides: dict[str, Any] = {}
     for key, value in data.items():
         if key not in known:
             close = [k for k in known if k.split("_")[0] == key.split("_")[0]]
-            raise doc.error(Code.UNKNOWN_SETTINGS_KEY, (key,), f"unknown dialect setting {key!r}",
+            raise doc.error(Code.UNKNOWN_SETTINGS_KEY, at + (key,), f"unknown dialect setting {key!r}",
                             hint=f"did you mean {', '.join(close[:3])}?" if close else
                             "see docs/dialects.md for the settings")
         try:
             overrides[key] = _convert(known[key], value)
         except (ValueError, KeyError, IndexError) as exc:
-            raise doc.error(Code.INVALID_SETTINGS_VALUE, (key,),
+            raise doc.error(Code.INVALID_SETTINGS_VALUE, at + (key,),
                             f"invalid value for {key!r}: {exc}") from None
     try:
         return cls(overrides)
     except ValueError as exc:
         key, msg = (exc.args + ("",))[:2] if len(exc.args) >= 2 else ("", str(exc))
-        raise doc.error(Code.INVALID_SETTINGS_VALUE, (key,),
+        raise doc.error(Code.INVALID_SETTINGS_VALUE, at + (key,),
                         f"invalid value for {key!r}: {msg}") from None
 
 
