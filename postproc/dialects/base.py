@@ -183,8 +183,8 @@ class Dialect:
 
     def validate(self) -> tuple[str, str] | None:
         """``(key, message)`` of the first invalid setting, or ``None``."""
-        for s in self.__settings__.values():      # the declared choices and ranges
-            if s.choices is not None or s.range_text():
+        for s in self.__settings__.values():      # the declared choices, ranges, checks
+            if s.choices is not None or s.range_text() or s.validator is not None:
                 try:
                     check(s, getattr(self, s.name))
                 except ValueError as exc:
