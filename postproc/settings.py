@@ -21,7 +21,6 @@ location and the RP6xx code).  Stdlib only, so it costs nothing at start-up.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import types
 import typing
@@ -150,6 +149,8 @@ def show(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):            # a TOML basic string: control characters escaped
+        import json
+
         return json.dumps(v, ensure_ascii=False)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(show(x) for x in v) + "]"

@@ -18,17 +18,23 @@ import sys
 from dataclasses import replace
 
 from ..errors import Code
-from ..settings import Setting
 
 HELP = "post a program into a controller dialect (the default command)"
 
-#: options of the post command that no settings dataclass carries (the command line's own)
-OUTPUT = Setting(None, "output file, '-' for stdout (a folder in batch mode)", flag="--output",
-                 short="-o", metavar="OUT", name="output", type=str)
-CL_TOLERANCE = Setting(None, "chord tolerance of the regenerated CL points alone (the old "
-                       "--tolerance; the blend tolerance is then not budgeted)",
-                       flag="--cl-tolerance", metavar="MM", gt=0, name="cl_tolerance",
-                       type=float | None)
+def _own_options() -> dict:
+    """The options of the post command that no settings dataclass carries (declared here,
+    once; built when the parser is, so ``repost --help`` does not import the schema)."""
+    from ..settings import Setting
+
+    return {
+        "output": Setting(None, "output file, '-' for stdout (a folder in batch mode)",
+                          flag="--output", short="-o", metavar="OUT", name="output", type=str),
+        "cl_tolerance": Setting(
+            None, "chord tolerance of the regenerated CL points alone (the old --tolerance; "
+            "the blend tolerance is then not budgeted)", flag="--cl-tolerance", metavar="MM",
+            gt=0, name="cl_tolerance", type=float | None),
+    }
+
 
 #: (argument group, settings class, the settings it offers as options), in --help order
 _GROUPS = (
@@ -54,7 +60,7 @@ def _format_choices() -> tuple[str, ...]:
 def _classes() -> dict[str, type]:
     from ..emit.settings import EmitSettings
     from ..parse.settings import ReadSettings
-    from ..pipeline import PostSettings
+    from ..settings_post import PostSettings
     from ..regen.settings import RegenSettings
 
     return {"PostSettings": PostSettings, "ReadSettings": ReadSettings,
@@ -66,12 +72,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..settings import declared
     from ..settings_cli import add_option
 
-    classes = _classes()
+    classes, own = _classes(), _own_options()
     parser.add_argument("inputs", nargs="+", metavar="IN", help="input program(s)")
-    add_option(parser, OUTPUT)
+    add_option(parser, own["output"])
     for title, cls, names in _GROUPS:
         group = parser.add_argument_group(title) if title else None
-        table = {**declared(classes[cls]), "cl_tolerance": CL_TOLERANCE}
+        table = {**declared(classes[cls]), **own}
         for name in names:
             s = table[name]
             if name == "format":           # the registry's names, asked when needed
