@@ -19,23 +19,17 @@ HELP = "print the tool-path model read from a G-code or APT/CL program"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..parse.formats import format_names
+    from ..parse.settings import ReadSettings
+    from ..settings import declared
+    from .parser import add_settings
 
     parser.add_argument("file", metavar="FILE", help="program to read (G-code, APT/CL or curve JSON)")
     parser.add_argument("--format", choices=("jsonl", "json", "text"), default="jsonl",
                         help="output format (default: jsonl, one JSON object per block)")
-    parser.add_argument("--input-format", choices=("auto", *format_names()), default="auto",
-                        help="input format (default: detect by content, docs/input.md)")
     parser.add_argument("--input-dialect", choices=("auto", "rs274", "fanuc", "gnc62", "linuxcnc",
                                                     "apt", "nx"),
                         default="auto", help="meaning of dialect-dependent codes (default: auto)")
-    parser.add_argument("--apt-msys", choices=("auto", "apply", "keep"), default="auto",
-                        help="APT MSYS/: auto (default; keeps a Z-flipping frame of a 3-axis file), "
-                             "apply the transform, or keep coordinates as written")
-    parser.add_argument("--encoding", default="auto",
-                        help="text encoding (default: auto = UTF-8, other bytes as Latin-1)")
-    parser.add_argument("--strict-lark", action="store_true",
-                        help="parse every line with the Lark grammar (no fast path; slow)")
+    add_settings(parser, declared(ReadSettings), ("format", "apt_msys", "encoding", "strict_lark"))
 
 
 def _clean(obj):

@@ -19,6 +19,28 @@ class Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 
+def _format_choices() -> tuple[str, ...]:
+    """``auto`` and the input formats of the ``repost.formats.v1`` registry."""
+    from ..parse.formats import format_names
+
+    return ("auto", *format_names())
+
+
+def add_settings(parser: argparse.ArgumentParser, table: dict, names, group=None) -> None:
+    """Add the options of the declared settings ``names`` of ``table`` (``{name: Setting}``,
+    e.g. ``declared(ReadSettings)``) to ``parser``; an input format is offered from the
+    format registry (asked when needed: the declaration cannot import it)."""
+    from dataclasses import replace
+
+    from ..settings_cli import add_option
+
+    for name in names:
+        s = table[name]
+        if s.flag == "--input-format":
+            s = replace(s, choices=_format_choices)
+        add_option(parser, s, group)
+
+
 def build_parser(name: str) -> argparse.ArgumentParser:
     """The argument parser of subcommand ``name`` (with ``--config`` unless it is ``config``)."""
     mod = load(name)

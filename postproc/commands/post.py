@@ -50,13 +50,6 @@ _GROUPS = (
 )
 
 
-def _format_choices() -> tuple[str, ...]:
-    """``auto`` and the input formats of the ``repost.formats.v1`` registry."""
-    from ..parse.formats import format_names
-
-    return ("auto", *format_names())
-
-
 def _classes() -> dict[str, type]:
     from ..emit.settings import EmitSettings
     from ..parse.settings import ReadSettings
@@ -70,19 +63,14 @@ def _classes() -> dict[str, type]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The post options, each derived from its declaration (``postproc.settings``)."""
     from ..settings import declared
-    from ..settings_cli import add_option
+    from .parser import add_settings
 
     classes, own = _classes(), _own_options()
     parser.add_argument("inputs", nargs="+", metavar="IN", help="input program(s)")
-    add_option(parser, own["output"])
+    add_settings(parser, own, ("output",))
     for title, cls, names in _GROUPS:
         group = parser.add_argument_group(title) if title else None
-        table = {**declared(classes[cls]), **own}
-        for name in names:
-            s = table[name]
-            if name == "format":           # the registry's names, asked when needed
-                s = replace(s, choices=_format_choices)
-            add_option(parser, s, group)
+        add_settings(parser, {**declared(classes[cls]), **own}, names, group)
     try:
         from ..batch.command import add_batch_arguments
     except ImportError:  # pragma: no cover - batch package absent

@@ -22,7 +22,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..errors import Code, ReposError
+from ..errors import Code
 from ..settings import Setting, check
 from ..settings_toml import TomlDoc, read_toml
 from .base import Dialect

@@ -27,7 +27,8 @@ class ReadSettings:
     input_dialect: str = setting(
         "auto", "input dialect: auto, rs274, fanuc, gnc62, linuxcnc (G-code); apt, nx (CL)",
         flag="--input-dialect", metavar="NAME")
-    encoding: str = "auto"              # auto: UTF-8, else Latin-1 for comment bytes
+    encoding: str = setting("auto", "text encoding (auto: UTF-8, other bytes as Latin-1)",
+                            flag="--encoding")
     max_line_length: int = 65536        # characters per line (RP106)
     max_words_per_line: int = 256       # RP114
     max_expression_depth: int = 32      # bracket nesting (RP108)
@@ -36,7 +37,8 @@ class ReadSettings:
     max_subprogram_chars: int = 1 << 26  # a program with subprograms is read whole: its size cap
     max_abs_mm: float = 1.0e6           # |coordinate| above this is absurd (RP105)
     max_feed_mm_min: float = 1.0e7
-    strict_lark: bool = False           # True: every line through the Lark grammar (no fast path)
+    strict_lark: bool = setting(False, "parse every line with the Lark grammar (no fast path; "
+                                "slow)", flag="--strict-lark")
     default_feed_mm_min: float | None = None   # feed of curve files without "feed_mm_min" (--feed)
     apt_msys: str = setting(
         "auto", "APT MSYS/: auto (apply, but keep a Z-flipping frame of a file whose tool "
