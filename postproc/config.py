@@ -34,7 +34,6 @@ import argparse
 import difflib
 import os
 import sys
-import tomllib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
@@ -78,11 +77,11 @@ def find_config(cwd: str | None = None, explicit: str | None = None) -> str | No
     p = os.path.join(cwd, "pyproject.toml")
     if os.path.isfile(p):
         try:
-            with open(p, "rb") as f:
-                if "repost" in tomllib.load(f).get("tool", {}):
-                    return p
-        except (OSError, tomllib.TOMLDecodeError):
+            tool = read_toml(p).data.get("tool", {})
+        except ReposError:
             return p          # let load_config report it, located
+        if isinstance(tool, dict) and "repost" in tool:
+            return p
     return None
 
 

@@ -137,11 +137,6 @@ def declared(cls: type) -> dict[str, Setting]:
     return out
 
 
-def defaults(cls: type) -> dict[str, Any]:
-    """``{name: default}`` of :func:`declared`."""
-    return {k: s.default for k, s in declared(cls).items()}
-
-
 # -- checking values -------------------------------------------------------------------
 
 def show(v: Any) -> str:
@@ -245,7 +240,7 @@ def _typed(tp: Any, value: Any, text: bool) -> Any:
         if not isinstance(value, str):
             raise ValueError(f"expected a string, got {show(value)}")
         return value
-    if typing.get_origin(tp) is tuple:
+    if tp is tuple or typing.get_origin(tp) is tuple:
         return _tuple(tp, value, text)
     if isinstance(tp, type) and dataclasses.is_dataclass(tp) and isinstance(value, dict):
         return tp(**check_table(tp, value, text=text))      # a nested table

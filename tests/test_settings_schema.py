@@ -157,12 +157,17 @@ def test_machine_table_is_checked_by_the_profile_declarations_and_not_rewritten(
     from postproc.sim.profiles import load_profile
 
     (tmp_path / "repost.toml").write_text(
+        'machine-set = ["lookahead_blocks=7"]\n'
         '[machine]\nname = "linuxcnc-2.9"\nmax_feed_mm_min = 9000\n'
         '[machine.kinematics]\ntype = "xyzac-trt"\na_limits_deg = [-90, 45]\n')
-    args = config.parse_args(build_parser("post"), ["in.nc"], cwd=str(tmp_path))
-    assert not any(isinstance(x, str) for x in args.machine_set)
+    args = config.parse_args(build_parser("post"), ["in.nc", "--machine-set",
+                                                    "max_feed_mm_min=8000"], cwd=str(tmp_path))
+    assert args.machine_set[0] == "lookahead_blocks=7" and args.machine_set[-1] == \
+        "max_feed_mm_min=8000"
+    assert not any(isinstance(x, str) for x in args.machine_set[1:-1])
     prof = load_profile(args.machine, args.machine_set)
-    assert prof.max_feed_mm_min == 9000.0 and prof.kinematics.a_limits_deg == (-90.0, 45.0)
+    assert prof.max_feed_mm_min == 8000.0 and prof.kinematics.a_limits_deg == (-90.0, 45.0)
+    assert prof.lookahead_blocks == 7                   # file first, command line last
     (tmp_path / "repost.toml").write_text(
         '[machine]\nname = "linuxcnc-2.9"\n[machine.kinematics]\ntype = "xyzac-trt"\n'
         "retract_mm = -1\n")
