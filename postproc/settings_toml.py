@@ -157,3 +157,15 @@ def toml_value(raw: str) -> Any:
         return tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
         return raw
+
+
+def locate(path: str, keypath: Sequence[str]) -> dict[str, Any]:
+    """``file=, line=, col=, source_line=`` of ``keypath`` in the TOML file ``path``, for a
+    :class:`ReposError` about that key raised later (only ``file=`` when it cannot be read)."""
+    try:
+        doc = read_toml(path)
+    except ReposError:
+        return {"file": path}
+    line, col = doc.where(keypath)
+    return {"file": path, "line": line, "col": col,
+            "source_line": doc.lines[line - 1] if 0 < line <= len(doc.lines) else None}

@@ -5,6 +5,7 @@ the path limit to the output resolution and the tolerance."""
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from ..errors import Code
 
@@ -101,15 +102,10 @@ def check_resolution(dialect, regen, units=("mm", "inch"), config: str | None = 
         coarse = min(ROUNDED, key=lambda a: table.get(a, 4))
         key = "decimals_inch" if u == "inch" else "decimals"
         loc: dict = {"file": "<settings>"}
-        if config:
-            from ..dialects.config import _locate
+        if isinstance(config, (str, os.PathLike)):      # a --dialect-config file
+            from ..settings_toml import locate
 
-            try:
-                text = open(config, encoding="utf-8").read()
-            except OSError:
-                text = None
-            line, col, src = _locate(text, key)
-            loc = {"file": str(config), "line": line, "col": col, "source_line": src}
+            loc = locate(str(config), (key,))
         raise ReposError(Code.INVALID_SETTINGS_VALUE, f"output resolution of dialect {dialect.name} ({key} "
                               f"{coarse} = {table.get(coarse, 4)}, {u}) can move a point by "
                               f"{r:.4g} mm, more than half the tolerance {e:g} mm",
