@@ -26,37 +26,17 @@ from __future__ import annotations
 import os
 from collections import deque
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Iterable, Iterator
 
 
 from .emit.output import AtomicOutput, resolve_target
-from .emit.settings import EmitSettings
 from .errors import Code, ReposError
 from .model import Item, Kind, Run
 from .parse.detect import check_input
-from .parse.settings import ReadSettings
 from .regen.parallel import parallel_regen  # noqa: F401  (moved; importable here)
-from .regen.settings import RegenSettings
-
-
-@dataclass(frozen=True)
-class PostSettings:
-    """Everything one post needs (built by ``repost`` from its options)."""
-
-    dialect: str = "rs274"
-    dialect_config: str | None = None
-    read: ReadSettings = field(default_factory=ReadSettings)
-    emit: EmitSettings = field(default_factory=EmitSettings)
-    regen: RegenSettings = field(default_factory=RegenSettings)
-    verify: bool = True
-    force: bool = False
-    machine: str | None = None               # --machine NAME|FILE
-    machine_set: tuple[str, ...] = ()        # --machine-set KEY=VALUE (raw strings)
-    jobs: int = 1                            # --jobs: worker processes for regeneration
-    parallel_verify: bool = True             # read the output back in a child process
-    tolerance_mm: float | None = None        # --tolerance: executed-path budget (postproc.budget)
+from .settings_post import PostSettings  # noqa: F401 - declared there, used and re-exported here
 
 
 @dataclass(frozen=True)

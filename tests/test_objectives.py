@@ -129,6 +129,6 @@ def test_objective_plugin_is_a_cli_name_end_to_end(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert out.exists() and sum(1 for ln in out.read_text().splitlines() if ln.startswith("X")) > 10
     out.unlink()
-    proc = _post(None, *args, cwd=tmp_path)                   # not installed: RP402, no file
-    assert proc.returncode == 1 and "RP402" in proc.stderr and "least-turn" in proc.stderr
+    proc = _post(None, *args, cwd=tmp_path)   # not installed: a usage error naming the choices
+    assert proc.returncode == 2 and "least-turn" in proc.stderr and "angle-cap" in proc.stderr
     assert "Traceback" not in proc.stderr and not out.exists()
