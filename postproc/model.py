@@ -31,7 +31,10 @@ memory bounded by its longest run.
 from __future__ import annotations
 
 import math
+from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from itertools import repeat
 from enum import Enum
 from typing import Any, Iterable, Iterator, Union
 
@@ -279,6 +282,124 @@ class PlainBlock(Block):
 
 assert Block.__slots__ == _BLOCK_FIELDS, "Block changed: update _BLOCK_FIELDS"
 
+#: the slot setters of Block, in field order (``build_plain``, the G-code reader)
+BLOCK_SETTERS = tuple(Block.__dict__[f].__set__ for f in _BLOCK_FIELDS)
+_new = object.__new__
+
+
+def build_plain(kind: Kind, modal: Modal, lines: list, texts: list, targets: list) -> list[Block]:
+    """:class:`PlainBlock` s ``(kind, line, text, modal, target)``, one per entry of the
+    three lists.
+
+    The frozen dataclass ``__init__`` sets each of the 15 fields through
+    ``object.__setattr__``; here only the five slots of a PlainBlock are set, each
+    setter mapped over the whole list at C speed (about seven times faster).  Equal
+    to the constructor's blocks (tests/test_gcode_reader.py)."""
+    k = len(lines)
+    if not k:
+        return []
+    blocks = list(map(_new, repeat(PlainBlock, k)))
+    s_kind, s_line, s_text, s_modal, s_target = BLOCK_SETTERS[:5]
+    deque(map(s_kind, blocks, repeat(kind, k)), 0)       # deque(it, 0): run at C speed
+    deque(map(s_line, blocks, lines), 0)
+    deque(map(s_text, blocks, texts), 0)
+    deque(map(s_modal, blocks, repeat(modal, k)), 0)
+    deque(map(s_target, blocks, targets), 0)
+    return blocks
+
+
+class PlainBlocks(Sequence):
+    """Consecutive blocks held as columns: the ``kind`` and ``modal`` they share and
+    lists of their ``lines``, ``texts`` and ``targets``; every block is the
+    :class:`PlainBlock` of those five fields, except those in ``given``
+    (``{index: Block}``, kept as they were).
+
+    The G-code reader yields its hot-path blocks in such batches (the parts of an
+    :class:`ItemStream`) and :func:`postproc.runs.group_runs` keeps a run's source
+    blocks in one (``Run.blocks``): a block object is built only when it is asked
+    for (index, slice, iteration), so a pass-through post builds almost none.  A
+    slice is a ``PlainBlocks``; equality is element-wise with a tuple or list."""
+
+    __slots__ = ("kind", "modal", "lines", "texts", "targets", "given")
+
+    def __init__(self, kind: Kind, modal: Modal, lines: list, texts: list, targets: list,
+                 given: dict | None = None) -> None:
+        self.kind, self.modal = kind, modal
+        self.lines, self.texts, self.targets = lines, texts, targets
+        self.given = given or {}
+
+    def __len__(self) -> int:
+        return len(self.lines)
+
+    def __iter__(self) -> Iterator[Block]:
+        blocks = build_plain(self.kind, self.modal, self.lines, self.texts, self.targets)
+        for i, b in self.given.items():
+            blocks[i] = b
+        return iter(blocks)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            lo, hi, step = i.indices(len(self.lines))
+            if step != 1:
+                return tuple(self)[i]
+            hi = max(lo, hi)
+            given = {j - lo: b for j, b in self.given.items() if lo <= j < hi}
+            return PlainBlocks(self.kind, self.modal, self.lines[lo:hi], self.texts[lo:hi],
+                               self.targets[lo:hi], given)
+        n = len(self.lines)
+        if i < 0:
+            i += n
+        if not 0 <= i < n:
+            raise IndexError("PlainBlocks index out of range")
+        b = self.given.get(i)
+        if b is None:
+            b = build_plain(self.kind, self.modal, self.lines[i:i + 1], self.texts[i:i + 1],
+                            self.targets[i:i + 1])[0]
+        return b
+
+    def __eq__(self, other) -> bool:
+        if isinstance(other, (PlainBlocks, tuple, list)):
+            return len(self) == len(other) and tuple(self) == tuple(other)
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"PlainBlocks({len(self)} x {self.kind.value}, lines {self.lines[:1]}..)"
+
+
+class ItemStream:
+    """A one-shot item iterator over *parts*: items, or :class:`PlainBlocks` batches of
+    blocks.  Iterating gives the items (batches unpacked, in order); a consumer that
+    takes batches whole (:func:`postproc.runs.group_runs`) asks for :meth:`parts`
+    before iterating."""
+
+    __slots__ = ("_parts", "_flat")
+
+    def __init__(self, parts: Iterable) -> None:
+        self._parts = iter(parts)
+        self._flat: Iterator[Item] | None = None
+
+    def parts(self) -> Iterator:
+        """The parts not yet taken (only items once iteration has started)."""
+        return self._parts if self._flat is None else self._flat
+
+    def __iter__(self) -> Iterator[Item]:
+        if self._flat is None:
+            self._flat = _unpack(self._parts)
+        return self._flat
+
+    def __next__(self) -> Item:
+        return next(iter(self))
+
+
+def _unpack(parts: Iterable) -> Iterator[Item]:
+    for p in parts:
+        if type(p) is PlainBlocks:
+            yield from p
+        else:
+            yield p
+
 
 def _json_num(v: float) -> float | None:
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else round(float(v), 6)
@@ -311,7 +432,7 @@ class Run:
     points: np.ndarray
     lines: np.ndarray
     modal: Modal
-    blocks: tuple[Block, ...] | None = None
+    blocks: "Sequence[Block] | None" = None   # a PlainBlocks (group_runs) or a tuple
     curve: Any = None                 # the fitted geomdl curve, once refit
     origin: str = "original"          # "original" | "iso-chord" | "corner-aware" | ...
 

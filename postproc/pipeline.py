@@ -94,13 +94,6 @@ class _Count:
     def __init__(self) -> None:
         self.blocks = self.points = self.runs = 0
 
-    def blocks_in(self, items: Iterable[Item]) -> Iterator[Item]:
-        for it in items:
-            self.blocks += 1
-            if it.is_motion:
-                self.points += 1
-            yield it
-
     def items_out(self, items: Iterable[Item]) -> Iterator[Item]:
         for it in items:
             if isinstance(it, Run):

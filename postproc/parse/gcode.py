@@ -26,21 +26,18 @@ from __future__ import annotations
 
 import io
 import re
-from collections import deque
-from itertools import repeat
 from dataclasses import replace
+from operator import add
 from typing import Iterator, TextIO
 
 from ..errors import Code, ReposError
-from ..model import Block, Kind, PlainBlock, Program, ProgramInfo
+from ..model import Block, ItemStream, Kind, PlainBlocks, Program, ProgramInfo
 from .gcode_lexer import FAST, LineReader, fast_shapes_checked
-from .gcode_modal import BLOCK_SETTERS, GcodeInterpreter
+from .gcode_modal import GcodeInterpreter
 from .gcode_subs import TRIGGER, expand_lines
 from .settings import ReadSettings
 
 HEAD_CHARS = 65536
-_new = object.__new__
-_drain = deque             # deque(iterator, 0) runs an iterator at C speed
 #: ``[ \t]*`` after ``^``, never ``\s*``: \s runs over blank lines from every line start
 _PROGRAM = re.compile(r"^[ \t]*(?:N\d+[ \t]*)?(?:O|:)[ \t]*0*(\d+)[ \t]*(?:\(([^()]*)\))?",
                       re.IGNORECASE | re.MULTILINE)
@@ -93,7 +90,7 @@ def read_gcode(stream: TextIO, *, file: str = "<input>",
             program.items = _line_blocks(program, lines, file, settings, dialect)
             return program
         stream = io.StringIO(rest + stream.read(), newline="")  # too large: calls refused
-    program.items = _blocks(program, head, stream, file, settings, dialect)
+    program.items = ItemStream(_blocks(program, head, stream, file, settings, dialect))
     return program
 
 
@@ -129,7 +126,6 @@ def _hot(md) -> tuple:
     return None, None
 
 
-BATCH = 256   # hot-path blocks built together (bounded: streaming is kept)
 CHUNK_CHARS = 1 << 14   # text read and split per regex call (bounded: streaming is kept)
 #: one source line of a chunk: a ``FAST`` line (groups 1-8: text, end of line, then
 #: FAST's seven groups) or any other line (group 10).  ``findall`` over a chunk gives
@@ -168,140 +164,199 @@ def _chunks(head: str, stream, max_line: int) -> Iterator[str]:
             yield piece if piece.endswith("\n") else piece + "\n"
 
 
-def _build(kind, modal, lines: list, texts: list, targets: list) -> list[Block]:
-    """:class:`~postproc.model.PlainBlock` s ``(kind, line, text, modal, target)`` for a
-    batch of hot lines.
+class _Cursor:
+    """The reader's state between chunks (:func:`_blocks`): the interpreter, the line
+    count ``n`` and the hot path's copy of the position and modal state."""
 
-    The frozen dataclass ``__init__`` sets each of the 15 fields through
-    ``object.__setattr__``; here only the five slots of a PlainBlock are set, each
-    setter mapped over the whole batch at C speed (about seven times faster).
-    Equal to the constructor's blocks (tests/test_gcode_reader.py)."""
-    k = len(lines)
-    if not k:
-        return []
-    blocks = list(map(_new, repeat(PlainBlock, k)))
-    s_kind, s_line, s_text, s_modal, s_target = BLOCK_SETTERS[:5]
-    _drain(map(s_kind, blocks, repeat(kind, k)), 0)
-    _drain(map(s_line, blocks, lines), 0)
-    _drain(map(s_text, blocks, texts), 0)
-    _drain(map(s_modal, blocks, repeat(modal, k)), 0)
-    _drain(map(s_target, blocks, targets), 0)
-    return blocks
+    __slots__ = ("interp", "file", "max_len", "lim", "segments", "fast_match", "n", "pos", "md",
+                 "hot_kind", "hot_g")
+
+    def __init__(self, interp: GcodeInterpreter, reader: LineReader, settings: ReadSettings,
+                 file: str, fast_ok: bool) -> None:
+        self.interp, self.file = interp, file
+        self.max_len, self.lim = settings.max_line_length, settings.max_abs_mm
+        self.segments = reader.segments
+        self.fast_match = FAST.fullmatch if fast_ok else None
+        self.n = 0
+        self.pos = interp.pos
+        self.sync()
+
+    def sync(self) -> None:
+        """Take the position and modal state from the interpreter (after a line it read)."""
+        self.pos = self.interp.pos
+        self.md = self.interp.modal
+        self.hot_kind, self.hot_g = _hot(self.md)
 
 
 def _blocks(program: Program, head: str, stream, file: str, settings: ReadSettings,
-            dialect) -> Iterator[Block]:
-    """One Block per line.  Three paths, all giving the same blocks (tests prove it):
-    the inlined hot path (a ``FAST`` line continuing the current G0/G1 in absolute
-    mm; such blocks are built in batches of up to ``BATCH``), ``GcodeInterpreter.fast``
-    (other ``FAST`` lines) and the general path (segments from the lexer / grammar,
-    then ``GcodeInterpreter.block``).  Every shape of ``FAST`` is checked by the
-    grammar once per process (``fast_shapes_checked``); other lines' shapes are
-    checked by ``LineReader``.
+            dialect) -> Iterator[Block | PlainBlocks]:
+    """One Block per line, hot-path blocks in :class:`~postproc.model.PlainBlocks`
+    batches.  Three paths, all giving the same blocks (tests prove it): the inlined
+    hot path (a ``FAST`` line continuing the current G0/G1 in absolute mm: a whole
+    chunk of them at once, :func:`_hot_chunk`, else line by line, :func:`_fast_rows`),
+    ``GcodeInterpreter.fast`` (other ``FAST`` lines) and the general path (segments
+    from the lexer / grammar, then ``GcodeInterpreter.block``).  Every shape of
+    ``FAST`` is checked by the grammar once per process (``fast_shapes_checked``);
+    other lines' shapes are checked by ``LineReader``.
 
     The text is read in chunks of ``CHUNK_CHARS``; a chunk without NUL bytes, lone
-    ``\r`` line ends or over-long lines is split into lines and ``FAST`` groups by one
-    ``LINE.findall``; any other chunk is read line by line (exactly as before the
-    chunking: ``io.StringIO(chunk, newline="")`` splits lines as the file would)."""
+    ``\\r`` line ends or over-long lines is split into lines and ``FAST`` groups by one
+    ``LINE.findall``; any other chunk is read line by line (:func:`_plain_lines`:
+    ``io.StringIO(chunk, newline="")`` splits lines as the file would)."""
     interp = GcodeInterpreter(file, settings, dialect)
-    reader = LineReader(settings, interp.params, file)
-    segments = reader.segments
-    block = interp.block
-    fast = interp.fast
-    # every shape of FAST is checked by the grammar once per process
     fast_ok = not settings.strict_lark and fast_shapes_checked()
-    fast_match = FAST.fullmatch if fast_ok else None
-    findall = LINE.findall
+    cur = _Cursor(interp, LineReader(settings, interp.params, file), settings, file, fast_ok)
     max_len = settings.max_line_length
     too_long = re.compile(r"(?m)^[^\n]{%d}" % (max_len + 1)).search
     lone_cr = _LONE_CR.search
-    lim = settings.max_abs_mm
-    md = interp.modal
-    hot_kind, hot_g = _hot(md)
-    pos = interp.pos          # the hot path keeps the position locally
-    b_lines: list = []        # hot lines not yet built
-    b_texts: list = []
-    b_targets: list = []
-    n = 0
+    findall = LINE.findall
     try:
         for chunk in _chunks(head, stream, max_len + 2):
             if (fast_ok and "\x00" not in chunk
                     and (len(chunk) <= max_len or too_long(chunk) is None)
                     and ("\r" not in chunk or lone_cr(chunk) is None)):
-                for text, nw, g, f1, x, y, z, f2, eol, other in findall(chunk):
-                    n += 1
-                    if eol:
-                        if (hot_kind is not None and not f1 and not f2
-                                and (not g or g == hot_g) and (x or y or z)):
-                            tx = float(x) if x else pos[0]
-                            ty = float(y) if y else pos[1]
-                            tz = float(z) if z else pos[2]
-                            if -lim <= tx <= lim and -lim <= ty <= lim and -lim <= tz <= lim \
-                                    or ((not x or -lim <= tx <= lim)
-                                        and (not y or -lim <= ty <= lim)
-                                        and (not z or -lim <= tz <= lim)):
-                                pos = (tx, ty, tz)
-                                b_lines.append(n)
-                                b_texts.append(text)
-                                b_targets.append(pos)
-                                if len(b_lines) >= BATCH:
-                                    yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
-                                    b_lines, b_texts, b_targets = [], [], []
-                                continue
-                        if b_lines:
-                            yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
-                            b_lines, b_texts, b_targets = [], [], []
-                        interp.pos = pos
-                        b = fast((nw or None, g or None, f1 or None, x or None, y or None,
-                                  z or None, f2 or None), n, text)
-                        if b is None:
-                            b = block(segments(text, n), n, text)
-                    else:
-                        if b_lines:
-                            yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
-                            b_lines, b_texts, b_targets = [], [], []
-                        text = other[:-1] if other.endswith("\r") else other
-                        interp.pos = pos
-                        b = block(segments(text, n), n, text)
-                    pos = interp.pos
-                    md = interp.modal
-                    hot_kind, hot_g = _hot(md)
-                    yield b
-                continue
-            if b_lines:
-                yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
-                b_lines, b_texts, b_targets = [], [], []
-            for raw in io.StringIO(chunk, newline=""):
-                n += 1
-                text = raw.rstrip("\r\n")
-                if len(text) > max_len:
-                    raise ReposError(Code.LINE_TOO_LONG, f"line is longer than {max_len} characters", file=file,
-                                     line=n, col=max_len + 1, source_line=text[:200],
-                                     hint="raise ReadSettings.max_line_length if this is intended")
-                interp.pos = pos
-                b = None
-                if fast_match is not None:
-                    m = fast_match(text)
-                    if m is not None:
-                        b = fast(m.groups(), n, text)
-                if b is None:
-                    if "\x00" in text:
-                        raise ReposError(Code.NOT_A_PROGRAM, "NUL byte in the program: this is not a text file",
-                                         file=file, line=n, col=text.index("\x00") + 1,
-                                         source_line=text)
-                    b = block(segments(text, n), n, text)
-                pos = interp.pos
-                md = interp.modal
-                hot_kind, hot_g = _hot(md)
-                yield b
-        if b_lines:
-            yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
+                rows = findall(chunk)
+                batch = _hot_chunk(cur, rows) if cur.hot_kind is not None else None
+                if batch is not None:
+                    yield batch
+                else:
+                    yield from _fast_rows(cur, rows)
+            else:
+                yield from _plain_lines(cur, chunk)
     except UnicodeDecodeError as exc:
-        yield from _build(hot_kind, md, b_lines, b_texts, b_targets)
-        raise ReposError(Code.NOT_TEXT, f"input is not valid text ({exc.reason})", file=file, line=n + 1,
+        raise ReposError(Code.NOT_TEXT, f"input is not valid text ({exc.reason})", file=file,
+                         line=cur.n + 1,
                          hint="use --encoding auto to read other bytes as Latin-1") from None
     if interp.end_code is not None:
         program.info = replace(program.info, end_code=interp.end_code)
+
+
+def _filled(col: tuple, start: float) -> list[float]:
+    """The floats of a column of number texts, ``""`` carrying the previous value
+    (``start`` before the first)."""
+    out = []
+    v = start
+    for s in col:
+        if s:
+            v = float(s)
+        out.append(v)
+    return out
+
+
+def _hot_chunk(cur: _Cursor, rows: list) -> PlainBlocks | None:
+    """The blocks of a chunk whose every line takes the hot path, as one batch built
+    column by column (C-speed maps instead of a loop per line); None, changing
+    nothing, if any line does not (then :func:`_fast_rows` reads it line by line).
+
+    A hot line is a ``FAST`` line without F whose G (if any) is the modal one's, with
+    at least one axis word, every programmed value within ``max_abs_mm``."""
+    k = len(rows)
+    if not k:
+        return None
+    texts, _nw, gs, f1s, xs, ys, zs, f2s, eols, _other = zip(*rows)
+    if "" in eols or any(f1s) or any(f2s):
+        return None
+    if any(gs) and gs.count(cur.hot_g) + gs.count("") != k:
+        return None
+    full = [all(xs), all(ys), all(zs)]
+    if not (full[0] or full[1] or full[2]) and not all(map(add, map(add, xs, ys), zs)):
+        return None                       # a line without axis words
+    lim = cur.lim
+    pos = cur.pos
+    axes = []
+    for j, col in enumerate((xs, ys, zs)):
+        vals = list(map(float, filter(None, col)))
+        if vals and not (-lim <= min(vals) and max(vals) <= lim):
+            return None                   # out of range: the general path refuses it
+        axes.append(vals if full[j] else _filled(col, pos[j]))
+    targets = list(zip(*axes))
+    n = cur.n
+    cur.n = n + k
+    cur.pos = cur.interp.pos = targets[-1]
+    return PlainBlocks(cur.hot_kind, cur.md, list(range(n + 1, n + k + 1)), list(texts), targets)
+
+
+def _fast_rows(cur: _Cursor, rows: list) -> Iterator[Block | PlainBlocks]:
+    """The blocks of a chunk's ``LINE`` rows, line by line: hot lines are collected
+    into batches, other ``FAST`` lines go to ``GcodeInterpreter.fast``, the rest to
+    the general path."""
+    interp = cur.interp
+    segments, block, fast = cur.segments, interp.block, interp.fast
+    lim = cur.lim
+    n, pos, md, hot_kind, hot_g = cur.n, cur.pos, cur.md, cur.hot_kind, cur.hot_g
+    b_lines: list = []        # hot lines not yet yielded
+    b_texts: list = []
+    b_targets: list = []
+    for text, nw, g, f1, x, y, z, f2, eol, other in rows:
+        n += 1
+        if eol:
+            if (hot_kind is not None and not f1 and not f2
+                    and (not g or g == hot_g) and (x or y or z)):
+                tx = float(x) if x else pos[0]
+                ty = float(y) if y else pos[1]
+                tz = float(z) if z else pos[2]
+                if -lim <= tx <= lim and -lim <= ty <= lim and -lim <= tz <= lim \
+                        or ((not x or -lim <= tx <= lim)
+                            and (not y or -lim <= ty <= lim)
+                            and (not z or -lim <= tz <= lim)):
+                    pos = (tx, ty, tz)
+                    b_lines.append(n)
+                    b_texts.append(text)
+                    b_targets.append(pos)
+                    continue
+            if b_lines:
+                yield PlainBlocks(hot_kind, md, b_lines, b_texts, b_targets)
+                b_lines, b_texts, b_targets = [], [], []
+            interp.pos = pos
+            b = fast((nw or None, g or None, f1 or None, x or None, y or None,
+                      z or None, f2 or None), n, text)
+            if b is None:
+                b = block(segments(text, n), n, text)
+        else:
+            if b_lines:
+                yield PlainBlocks(hot_kind, md, b_lines, b_texts, b_targets)
+                b_lines, b_texts, b_targets = [], [], []
+            text = other[:-1] if other.endswith("\r") else other
+            interp.pos = pos
+            b = block(segments(text, n), n, text)
+        pos = interp.pos
+        md = interp.modal
+        hot_kind, hot_g = _hot(md)
+        yield b
+    if b_lines:
+        yield PlainBlocks(hot_kind, md, b_lines, b_texts, b_targets)
+    interp.pos = pos
+    cur.n = n
+    cur.sync()
+
+
+def _plain_lines(cur: _Cursor, chunk: str) -> Iterator[Block]:
+    """The blocks of a chunk that ``LINE`` may not split (NUL bytes, lone ``\\r``, an
+    over-long line), one line at a time, exactly as the file's lines."""
+    interp = cur.interp
+    max_len, file = cur.max_len, cur.file
+    for raw in io.StringIO(chunk, newline=""):
+        cur.n += 1
+        n = cur.n
+        text = raw.rstrip("\r\n")
+        if len(text) > max_len:
+            raise ReposError(Code.LINE_TOO_LONG, f"line is longer than {max_len} characters",
+                             file=file, line=n, col=max_len + 1, source_line=text[:200],
+                             hint="raise ReadSettings.max_line_length if this is intended")
+        b = None
+        if cur.fast_match is not None:
+            m = cur.fast_match(text)
+            if m is not None:
+                b = interp.fast(m.groups(), n, text)
+        if b is None:
+            if "\x00" in text:
+                raise ReposError(Code.NOT_A_PROGRAM,
+                                 "NUL byte in the program: this is not a text file",
+                                 file=file, line=n, col=text.index("\x00") + 1,
+                                 source_line=text)
+            b = interp.block(cur.segments(text, n), n, text)
+        yield b
+    cur.sync()
 
 
 def read_gcode_text(text: str, *, file: str = "<input>",

@@ -17,7 +17,8 @@ import math
 from dataclasses import replace
 
 from ..errors import ReposError
-from ..model import MM_PER_INCH, PLANE_AXES, Arc, Block, Cycle, Event, Kind, Modal, Plane, PlainBlock
+from ..model import (BLOCK_SETTERS, MM_PER_INCH, PLANE_AXES, Arc, Block, Cycle, Event, Kind, Modal,
+                     Plane, PlainBlock)
 from . import gcode_arcs as arcs
 from .expr import ExprError, Params
 from .gcode_codes import CYCLES, gcode_name
@@ -27,13 +28,6 @@ from .settings import ReadSettings
 
 WORD_LETTERS = frozenset("ABCDFGHIJKLMNOPQRSTXYZ")
 ROTARY = ("A", "B", "C")
-
-
-_FIELDS = ("kind", "line", "text", "modal", "target", "events", "arc", "cycle", "dwell_s",
-           "tool_vector", "rotary", "machine_move", "via", "curve", "block_delete")
-assert Block.__slots__ == _FIELDS, "model.Block changed: update _FIELDS"
-#: slot descriptors' setters of Block, in field order
-BLOCK_SETTERS = tuple(Block.__dict__[f].__set__ for f in _FIELDS)
 
 
 def _make_block(kind, line, text, modal, target, _new=object.__new__, _s=BLOCK_SETTERS) -> Block:
