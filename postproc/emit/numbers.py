@@ -114,6 +114,53 @@ def format_scaled_array(q: np.ndarray, fmt: NumberFormat, prefix: str = "") -> l
             for s, i, f in zip(sg, ip, fr)]
 
 
+class TextCache:
+    """The texts :func:`format_scaled_array` gives, remembered per quantized value, for
+    one ``(fmt, prefix)``: a tool path revisits the same coordinates (raster passes,
+    levels), so most values of a run are looked up (a C-level ``map``) instead of
+    formatted.  At most ``limit`` values are kept (then it starts afresh: memory stays
+    bounded); a column whose values are mostly new is formatted directly, and so are
+    the next ``skip`` ones (a path that never repeats, a spiral, costs what it did
+    without the cache)."""
+
+    __slots__ = ("fmt", "prefix", "blank", "limit", "texts", "skip")
+
+    def __init__(self, fmt: NumberFormat, prefix: str, blank: int, limit: int = 1 << 15) -> None:
+        self.fmt, self.prefix, self.blank, self.limit = fmt, prefix, blank, limit
+        self.texts: dict[int, str] = {blank: ""}
+        self.skip = 0
+
+    def format(self, q: np.ndarray, written: np.ndarray | None = None) -> list[str]:
+        """The text of each value of the int64 array ``q`` (``format_scaled_array(q,
+        fmt, prefix)``), ``""`` where the bool array ``written`` is False."""
+        if self.skip:
+            self.skip -= 1
+            return self._direct(q, written)
+        values = (q if written is None else np.where(written, q, self.blank)).tolist()
+        texts = self.texts
+        new = set(values).difference(texts)
+        if new:
+            if 2 * len(new) > len(values) or len(new) > self.limit:
+                self.skip = 8
+                return self._direct(q, written)
+            if len(texts) + len(new) > self.limit:
+                texts.clear()
+                texts[self.blank] = ""
+            keys = list(new)
+            texts.update(zip(keys, format_scaled_array(np.array(keys, dtype=np.int64), self.fmt,
+                                                       prefix=self.prefix)))
+        return list(map(texts.__getitem__, values))
+
+    def _direct(self, q: np.ndarray, written: np.ndarray | None) -> list[str]:
+        if written is None:
+            return format_scaled_array(q, self.fmt, prefix=self.prefix)
+        out = [""] * len(q)
+        idx = np.flatnonzero(written)
+        for i, t in zip(idx.tolist(), format_scaled_array(q[idx], self.fmt, prefix=self.prefix)):
+            out[i] = t
+        return out
+
+
 def format_int(value: float) -> str:
     """Integer address text (``T1``, ``H01`` style padding is the dialect's)."""
     return str(int(round(float(value))))

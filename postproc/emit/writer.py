@@ -21,13 +21,14 @@ from __future__ import annotations
 
 import math
 import re
+from operator import add, itemgetter
 from typing import Iterable, Iterator
 
 import numpy as np
 
 from ..errors import Code, ReposError
 from ..model import MM_PER_INCH, Block, Item, Kind, ProgramInfo, Run
-from .numbers import MAX_ABS, format_scaled, format_scaled_array, quantize, quantize_one
+from .numbers import MAX_ABS, TextCache, format_scaled, quantize, quantize_one
 from .emission import Emission
 from .cycle_moves import expand_cycles
 from .motion import _COMMENTS, MotionWords
@@ -88,6 +89,7 @@ class Writer(MotionWords):
         self.arc_absolute = False       # G90.1 in force: I J K are absolute centres
         self.tape_marks = 0             # % lines of the input seen (the second ends the tape)
         self.footer_done = False
+        self.text_caches: dict = {}     # (axis, NumberFormat) -> TextCache (_run_lines)
 
     # -- public -----------------------------------------------------------------------
     def emission(self, items: Iterable[Item]) -> Emission:
@@ -476,13 +478,20 @@ class Writer(MotionWords):
         self.out.append((BLOCK | BATCH, texts))
 
     def _run_lines(self, pts_mm: np.ndarray, absolute: bool, where) -> list[str]:
+        """The lines of a run's moves after its first: quantized columns, the changed-axis
+        mask, each axis column's texts from its :class:`~.numbers.TextCache` (``""``
+        where the axis is suppressed), joined by C-level maps."""
         pts = pts_mm / self.scale if self.scale != 1.0 else pts_mm
         if not np.all(np.abs(pts) <= MAX_ABS):
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "run coordinate cannot be written", **where)
-        m = pts.shape[0]
-        q = np.empty((m, 3), dtype=np.int64)
-        for j in range(3):
-            q[:, j] = quantize(pts[:, j], self.axis_dec[j])
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "run coordinate cannot be written",
+                             **where)
+        dec = self.axis_dec
+        if dec[0] == dec[1] == dec[2]:
+            q = quantize(pts, dec[0])
+        else:
+            q = np.empty(pts.shape, dtype=np.int64)
+            for j in range(3):
+                q[:, j] = quantize(pts[:, j], dec[j])
         prev = np.empty_like(q)
         prev[0] = [_NONE if v is None else v for v in self.pos_q]
         prev[1:] = q[:-1]
@@ -492,22 +501,13 @@ class Writer(MotionWords):
             changed[empty, self.axis_order[0]] = True
         vals = q if absolute else q - prev
         sp = self.d.space
-        cols = []
+        lines = None
         for j in self.axis_order:            # only the words written are formatted
-            a = sp + "XYZ"[j]
             ch = changed[:, j]
-            if ch.all():
-                cols.append(format_scaled_array(vals[:, j], self.fmt["XYZ"[j]], prefix=a))
-                continue
-            col = [""] * m
-            idx = np.flatnonzero(ch)
-            for i, t in zip(idx.tolist(), format_scaled_array(vals[idx, j], self.fmt["XYZ"[j]],
-                                                              prefix=a)):
-                col[i] = t
-            cols.append(col)
-        cut = len(sp)
-        lines = [(x + y + z)[cut:] for x, y, z in zip(*cols)] if cut else \
-            [x + y + z for x, y, z in zip(*cols)]
+            col = self._texts(j).format(vals[:, j], None if ch.all() else ch)
+            lines = col if lines is None else map(add, lines, col)
+        cut = len(sp)                        # each word has the separator before it
+        lines = list(map(itemgetter(slice(cut, None)), lines)) if cut else list(lines)
         if not self.d.suppress_motion:          # every block repeats G1 (and F)
             g1 = code(self.d, "G1") + sp
             lines = [g1 + t for t in lines]
@@ -517,3 +517,12 @@ class Writer(MotionWords):
         self.pos_q = q[-1].tolist()
         self.pos_mm = [float(v) for v in pts_mm[-1]]
         return lines
+
+    def _texts(self, j: int) -> TextCache:
+        """The text cache of axis ``j`` in the number format in force."""
+        fmt = self.fmt["XYZ"[j]]
+        key = (j, fmt)
+        cache = self.text_caches.get(key)
+        if cache is None:
+            cache = self.text_caches[key] = TextCache(fmt, self.d.space + "XYZ"[j], _NONE)
+        return cache
