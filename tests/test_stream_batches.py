@@ -81,11 +81,32 @@ def test_a_chunk_of_hot_lines_is_one_batch_and_no_block_is_built(monkeypatch):
     assert len(runs[0]) == 2001 and runs[0].blocks.given == {}   # "G1 Z-1 F300" + 2000
 
 
-def test_out_of_range_value_in_a_hot_chunk_is_the_located_error():
+@pytest.mark.parametrize("chunk", [48, 1 << 14])
+def test_out_of_range_value_in_a_hot_chunk_is_the_located_error(chunk, monkeypatch):
     body = "".join(f"X{k}.5\n" for k in range(50)) + "X2000000\n" + "X1\n" * 10
-    err = _blocks(PROLOGUE + body)
+    err = _blocks(PROLOGUE + body, chunk=chunk, mp=monkeypatch)
     assert err == _blocks(PROLOGUE + body, strict=True)
     assert err[0] == "error" and err[2] == 3 + 51
+
+
+def test_chunks_after_an_all_hot_chunk_are_read_whole(monkeypatch):
+    """After a chunk of hot lines the next is tried whole (``_hot_chunk``): axis words
+    missing on some lines carry the position, G0 and G1 modes, N numbers."""
+    calls = []
+    real = gcode._hot_chunk
+
+    def spy(cur, chunk):
+        got = real(cur, chunk)
+        calls.append(got is not None)
+        return got
+
+    monkeypatch.setattr(gcode, "_hot_chunk", spy)
+    rows = [f"X{k * 0.5:.3f} Z-{k % 7}" if k % 3 else f"N{k} Y{k}.25" for k in range(400)]
+    text = PROLOGUE + "\n".join(rows) + "\nG0 Z5\n" + "\n".join(
+        f"G0 X{k} Y-{k}" for k in range(300)) + "\nM30\n"
+    got = _blocks(text, chunk=256, mp=monkeypatch)
+    assert got == _blocks(text, strict=True)
+    assert calls.count(True) >= 10 and False in calls
 
 
 def test_plain_blocks_sequence():

@@ -27,12 +27,12 @@ from __future__ import annotations
 import io
 import re
 from dataclasses import replace
-from operator import add
+from itertools import accumulate
 from typing import Iterator, TextIO
 
 from ..errors import Code, ReposError
 from ..model import Block, ItemStream, Kind, PlainBlocks, Program, ProgramInfo
-from .gcode_lexer import FAST, LineReader, fast_shapes_checked
+from .gcode_lexer import _NUMP, _W, FAST, LineReader, fast_shapes_checked
 from .gcode_modal import GcodeInterpreter
 from .gcode_subs import TRIGGER, expand_lines
 from .settings import ReadSettings
@@ -131,6 +131,19 @@ CHUNK_CHARS = 1 << 14   # text read and split per regex call (bounded: streaming
 #: FAST's seven groups) or any other line (group 10).  ``findall`` over a chunk gives
 #: every line in order, in one C call.
 LINE = re.compile(rf"({FAST.pattern})(\r?\n)|([^\n]*)\n")
+
+
+def _hot_lines(g: str) -> re.Pattern:
+    """A line the hot path takes in ``G{g}`` mode, from its start to its line end: a
+    ``FAST`` line without F whose G (if any) is ``G{g}``, with at least one axis word;
+    groups X, Y, Z.  ``findall`` over a chunk gives one row per such line and none for
+    any other (``^``: a match starts a line and ends at its line end)."""
+    return re.compile(
+        rf"(?m)^{_W}(?:[Nn]{_W}[0-9]++{_W})?+(?:[Gg]{_W}0?{g}(?![0-9.]){_W})?+(?=[XxYyZz])"
+        rf"(?:[Xx]{_W}({_NUMP}){_W})?+(?:[Yy]{_W}({_NUMP}){_W})?+(?:[Zz]{_W}({_NUMP}){_W})?+\r?\n")
+
+
+HOT_LINES = {"0": _hot_lines("0"), "1": _hot_lines("1")}
 _LONE_CR = re.compile(r"\r(?!\n)")
 
 
@@ -169,7 +182,7 @@ class _Cursor:
     count ``n`` and the hot path's copy of the position and modal state."""
 
     __slots__ = ("interp", "file", "max_len", "lim", "segments", "fast_match", "n", "pos", "md",
-                 "hot_kind", "hot_g")
+                 "hot_kind", "hot_g", "all_hot")
 
     def __init__(self, interp: GcodeInterpreter, reader: LineReader, settings: ReadSettings,
                  file: str, fast_ok: bool) -> None:
@@ -178,6 +191,7 @@ class _Cursor:
         self.segments = reader.segments
         self.fast_match = FAST.fullmatch if fast_ok else None
         self.n = 0
+        self.all_hot = False      # the last chunk was all hot lines: try _hot_chunk first
         self.pos = interp.pos
         self.sync()
 
@@ -215,12 +229,12 @@ def _blocks(program: Program, head: str, stream, file: str, settings: ReadSettin
             if (fast_ok and "\x00" not in chunk
                     and (len(chunk) <= max_len or too_long(chunk) is None)
                     and ("\r" not in chunk or lone_cr(chunk) is None)):
-                rows = findall(chunk)
-                batch = _hot_chunk(cur, rows) if cur.hot_kind is not None else None
-                if batch is not None:
-                    yield batch
-                else:
-                    yield from _fast_rows(cur, rows)
+                if cur.all_hot and cur.hot_kind is not None:
+                    batch = _hot_chunk(cur, chunk)
+                    if batch is not None:
+                        yield batch
+                        continue
+                yield from _fast_rows(cur, findall(chunk))
             else:
                 yield from _plain_lines(cur, chunk)
     except UnicodeDecodeError as exc:
@@ -231,49 +245,40 @@ def _blocks(program: Program, head: str, stream, file: str, settings: ReadSettin
         program.info = replace(program.info, end_code=interp.end_code)
 
 
-def _filled(col: tuple, start: float) -> list[float]:
-    """The floats of a column of number texts, ``""`` carrying the previous value
-    (``start`` before the first)."""
-    out = []
-    v = start
-    for s in col:
-        if s:
-            v = float(s)
-        out.append(v)
-    return out
+def _filled(col: tuple, vals: list, start: float) -> list[float]:
+    """The values of a column of number texts (``vals``: the floats of its non-empty
+    texts), ``""`` carrying the previous value (``start`` before the first): the entry
+    of ``[start, *vals]`` at the count of texts so far (C-level maps, no loop)."""
+    if not vals:
+        return [start] * len(col)
+    return list(map([start, *vals].__getitem__, accumulate(map(bool, col))))
 
 
-def _hot_chunk(cur: _Cursor, rows: list) -> PlainBlocks | None:
+def _hot_chunk(cur: _Cursor, chunk: str) -> PlainBlocks | None:
     """The blocks of a chunk whose every line takes the hot path, as one batch built
-    column by column (C-speed maps instead of a loop per line); None, changing
-    nothing, if any line does not (then :func:`_fast_rows` reads it line by line).
-
-    A hot line is a ``FAST`` line without F whose G (if any) is the modal one's, with
-    at least one axis word, every programmed value within ``max_abs_mm``."""
+    column by column from one ``findall`` of :data:`HOT_LINES` (C-speed maps instead
+    of a loop per line); None, changing nothing, if any line does not (then
+    :func:`_fast_rows` reads it).  Tried when the chunk before was all hot lines."""
+    rows = HOT_LINES[cur.hot_g].findall(chunk)
     k = len(rows)
-    if not k:
+    if not k or k != chunk.count("\n"):
+        cur.all_hot = False
         return None
-    texts, _nw, gs, f1s, xs, ys, zs, f2s, eols, _other = zip(*rows)
-    if "" in eols or any(f1s) or any(f2s):
-        return None
-    if any(gs) and gs.count(cur.hot_g) + gs.count("") != k:
-        return None
-    full = [all(xs), all(ys), all(zs)]
-    if not (full[0] or full[1] or full[2]) and not all(map(add, map(add, xs, ys), zs)):
-        return None                       # a line without axis words
     lim = cur.lim
     pos = cur.pos
     axes = []
-    for j, col in enumerate((xs, ys, zs)):
+    for j, col in enumerate(zip(*rows)):
         vals = list(map(float, filter(None, col)))
         if vals and not (-lim <= min(vals) and max(vals) <= lim):
+            cur.all_hot = False
             return None                   # out of range: the general path refuses it
-        axes.append(vals if full[j] else _filled(col, pos[j]))
+        axes.append(vals if len(vals) == k else _filled(col, vals, pos[j]))
     targets = list(zip(*axes))
     n = cur.n
     cur.n = n + k
     cur.pos = cur.interp.pos = targets[-1]
-    return PlainBlocks(cur.hot_kind, cur.md, list(range(n + 1, n + k + 1)), list(texts), targets)
+    return PlainBlocks(cur.hot_kind, cur.md, list(range(n + 1, n + k + 1)), chunk.splitlines(),
+                       targets)
 
 
 def _fast_rows(cur: _Cursor, rows: list) -> Iterator[Block | PlainBlocks]:
@@ -287,6 +292,7 @@ def _fast_rows(cur: _Cursor, rows: list) -> Iterator[Block | PlainBlocks]:
     b_lines: list = []        # hot lines not yet yielded
     b_texts: list = []
     b_targets: list = []
+    cold = 0                  # lines not on the hot path
     for text, nw, g, f1, x, y, z, f2, eol, other in rows:
         n += 1
         if eol:
@@ -304,6 +310,7 @@ def _fast_rows(cur: _Cursor, rows: list) -> Iterator[Block | PlainBlocks]:
                     b_texts.append(text)
                     b_targets.append(pos)
                     continue
+            cold += 1
             if b_lines:
                 yield PlainBlocks(hot_kind, md, b_lines, b_texts, b_targets)
                 b_lines, b_texts, b_targets = [], [], []
@@ -313,6 +320,7 @@ def _fast_rows(cur: _Cursor, rows: list) -> Iterator[Block | PlainBlocks]:
             if b is None:
                 b = block(segments(text, n), n, text)
         else:
+            cold += 1
             if b_lines:
                 yield PlainBlocks(hot_kind, md, b_lines, b_texts, b_targets)
                 b_lines, b_texts, b_targets = [], [], []
@@ -327,6 +335,7 @@ def _fast_rows(cur: _Cursor, rows: list) -> Iterator[Block | PlainBlocks]:
         yield PlainBlocks(hot_kind, md, b_lines, b_texts, b_targets)
     interp.pos = pos
     cur.n = n
+    cur.all_hot = not cold
     cur.sync()
 
 
@@ -356,6 +365,7 @@ def _plain_lines(cur: _Cursor, chunk: str) -> Iterator[Block]:
                                  source_line=text)
             b = interp.block(cur.segments(text, n), n, text)
         yield b
+    cur.all_hot = False
     cur.sync()
 
 
