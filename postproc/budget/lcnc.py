@@ -86,7 +86,10 @@ def _arc_samples(v, u1, u2, d, alpha, step_mm):
     theta = (math.pi - alpha) / 2.0
     r = d * math.tan(theta)
     bis = u2 - u1
-    bis /= np.linalg.norm(bis)
+    nb = float(np.linalg.norm(bis))
+    if not (nb > 1e-12 and math.isfinite(r) and math.sin(theta) > 1e-12):
+        return np.asarray(v, dtype=float)[None, :]      # degenerate corner: the corner point
+    bis /= nb
     c = v + (r / math.sin(theta)) * bis
     ea, eb = (a - c) / r, (b - c) / r
     m = max(2, int(math.ceil(r * alpha / step_mm)) + 1)
@@ -138,7 +141,8 @@ def executed_points(path, profile, g64: G64, *, step_mm: float = 0.05,
         t = np.linspace(t0, max(t0, t1), m)[:, None]
         out.append(a + t * (b - a))
     for j, kk in enumerate(k):
-        if d[j] > 0 and alpha[j] > 1e-9:
+        # a reversal (alpha = pi) is an exact stop: the corner point itself, no arc
+        if d[j] > 0 and 1e-9 < alpha[j] < math.pi - 1e-9:
             out.append(_arc_samples(path.p1[kk], path.t_out[kk], path.t_in[kk + 1], float(d[j]),
                                     float(alpha[j]), arc_step_mm))
     return np.vstack(out) if out else np.zeros((0, 3))
