@@ -57,6 +57,8 @@ class PostSettings:
     jobs: int = 1                            # --jobs: worker processes for regeneration
     parallel_verify: bool = True             # read the output back in a child process
     tolerance_mm: float | None = None        # --tolerance: executed-path budget (postproc.budget)
+    predict: str = ""                        # "times" / "explain": time input and output while
+    #                                          verifying (PostResult.predicted; pipeline_verify)
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,7 @@ class PostResult:
     budget: object | None = None             # postproc.budget.split.Budget (--tolerance split)
     seconds: float = 0.0
     notes: tuple[str, ...] = ()              # e.g. the 5-axis branch's counts
+    predicted: object | None = None          # postproc.sim.predicted.Prediction (settings.predict)
 
     def summary(self) -> str:
         dev = "not verified" if self.max_deviation_mm is None else \
@@ -272,4 +275,5 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                           + ((budget.warning,) if budget and budget.warning else ()))),
                       executed=executed, budget=budget,
                       seconds=time.perf_counter() - t0,
+                      predicted=None if ls is None else ls.predicted,
                       notes=multi.notes(settings.regen.points) if multi is not None else ())

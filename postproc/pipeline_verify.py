@@ -25,6 +25,7 @@ from .regen.settings import RegenSettings
 
 if TYPE_CHECKING:  # pragma: no cover
     from .pipeline import PostSettings
+    from .sim.predicted import PredictSettings
 
 def _read(path: Path, settings: ReadSettings) -> Program:
     from .parse import read_program
@@ -149,6 +150,7 @@ class _Lockstep:
         self.lines: deque = deque()
         self.done = False
         self.remote: _RemoteOutput | None = None   # output read in a child process
+        self.predicted = None       # a sim.predicted.Prediction with settings.predict (the summary's)
 
     def pump(self) -> bool:
         if self.done:
@@ -253,27 +255,35 @@ def _blend_text(dialect, tolerance_mm: float, inch: bool) -> str:
     return " ".join(text.upper().split())
 
 
-def _output_reader(conn, file: str, dialect, capture: set, kw: dict, parent_end=None) -> None:
+def _output_reader(conn, file: str, dialect, capture: set, kw: dict, parent_end=None,
+                   predict: "PredictSettings | None" = None) -> None:
     """Child process of :class:`_RemoteOutput`: read the posted text it is sent (byte
     chunks, ``b""`` ends it) with the G-code reader and send back its verification
     records in batches, ``("ack", k)`` after taking text chunk ``k``, then ``("end",)``;
-    a located error is sent as ``("error", fields)``."""
+    a located error is sent as ``("error", fields)``.  With ``predict``, the output's
+    grouped items are kept as they are read and, after ``("end",)``, timed by the
+    motion model: ``("predicted", Predicted or None)``."""
     from .runtime import tune_gc
     from .runs import group_runs
+    from .sim.predicted import Keep
     from .verify.records import FEED, records
 
     tune_gc()                   # this process is ours (a child of the post)
     if parent_end is not None:  # forked with the parent's end: close it, or a killed
         parent_end.close()      # parent never gives EOF and this child waits forever
+    keep: Keep | None = None
 
     def lines() -> Iterator[str]:
-        k = 0
+        k = size = 0
         while True:
             data = conn.recv_bytes()
             if not data:
                 return
             k += 1
             conn.send(("ack", k))
+            size += len(data)
+            if keep is not None and size > predict.max_bytes:
+                keep.drop()          # too large to time (as the file's size says)
             text = data.decode("ascii")
             if capture:              # the capture filter works line by line
                 yield from io.StringIO(text, newline="")
@@ -285,12 +295,14 @@ def _output_reader(conn, file: str, dialect, capture: set, kw: dict, parent_end=
         batch: list = []
         moves = 0
         limit = kw.get("chunk_moves", 16384)
+        items = group_runs(prog.items)
+        if predict is not None:
+            items = keep = Keep(items)
         # grouped, the output's runs give their records as arrays (lossless for the
         # verifier: tests/test_pipeline_tee.py); sent in batches of at most 256 records
         # or one chunk's worth of moves (one message per record made a program with an
         # event on every line slow)
-        for r in records(group_runs(prog.items), input_dialect=prog.info.dialect, file=file,
-                         **kw):
+        for r in records(items, input_dialect=prog.info.dialect, file=file, **kw):
             batch.append(r)
             if r[0] == FEED:
                 moves += len(r[1])
@@ -299,6 +311,8 @@ def _output_reader(conn, file: str, dialect, capture: set, kw: dict, parent_end=
                 batch, moves = [], 0
         conn.send(("recs", batch))
         conn.send(("end",))
+        if keep is not None:         # the parent verifies on meanwhile
+            conn.send(("predicted", predict.of(keep.items)))
     except ReposError as err:
         loc = err.location
         conn.send(("error", (err.code, err.message, loc.file, loc.line, loc.col,
@@ -317,7 +331,7 @@ class _RemoteOutput:
     sent beyond what the child has taken: memory stays bounded."""
 
     def __init__(self, ls: "_Lockstep", file: str, dialect, capture: set, kw: dict,
-                 ahead: int = 2) -> None:
+                 ahead: int = 2, predict: "PredictSettings | None" = None) -> None:
         import multiprocessing as mp
         import queue
         import threading
@@ -325,11 +339,12 @@ class _RemoteOutput:
         ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
         self.conn, child = ctx.Pipe()
         self.proc = ctx.Process(target=_output_reader, daemon=True,
-                                args=(child, file, dialect, capture, kw, self.conn))
+                                args=(child, file, dialect, capture, kw, self.conn, predict))
         self.proc.start()
         child.close()
         self.q: "queue.Queue" = queue.Queue()
         self.ls, self.ahead = ls, ahead
+        self.last = ("predicted",) if predict is not None else ("end",)   # its last message
         self.sent = self.acked = 0
         self.thread = threading.Thread(target=self._receive, daemon=True)
         self.thread.start()
@@ -339,7 +354,7 @@ class _RemoteOutput:
             while True:
                 msg = self.conn.recv()
                 self.q.put(msg)
-                if msg[0] in ("end", "error", "bug"):
+                if msg[0] in self.last + ("error", "bug"):
                     return
         except (EOFError, OSError, TypeError, ValueError):
             # EOF, or the connection closed under a blocked recv() (TypeError /
@@ -380,6 +395,14 @@ class _RemoteOutput:
             else:
                 raise RuntimeError(f"verification reader failed: {msg[1]}")
 
+    def predicted(self):
+        """The output's :class:`~postproc.sim.predicted.Predicted` figures the child sends
+        after its records (None when it timed nothing or ended without them)."""
+        if self.last != ("predicted",):
+            return None
+        msg = self.q.get()
+        return msg[1] if msg[0] == "predicted" else None
+
     def close(self) -> None:
         self.finish()
         self.proc.join(timeout=5)
@@ -388,6 +411,35 @@ class _RemoteOutput:
             self.proc.join()
         self.thread.join(timeout=5)       # the child is gone: its recv() sees EOF
         self.conn.close()
+
+
+def _predict_settings(settings: "PostSettings", dialect, src: Path):
+    """The :class:`~postproc.sim.predicted.PredictSettings` of a post that predicts
+    (``settings.predict``: ``"times"``, or ``"explain"`` for the share at >= 95 % of F
+    as well), on the profile prediction uses (``settings_machine``); None when it does
+    not predict, the input is over the size limit, or no profile resolves."""
+    mode = getattr(settings, "predict", "")
+    if not mode:
+        return None
+    from .sim.predicted import PREDICT_MAX_BYTES, PredictSettings
+    from .sim.profiles import settings_machine
+
+    if not _fits(src, PREDICT_MAX_BYTES):
+        return None
+    try:
+        profile = settings_machine(settings, dialect)
+    except ReposError:
+        return None
+    return PredictSettings(profile, share=mode == "explain")
+
+
+def _fits(path, max_bytes: int) -> bool:
+    import os
+
+    try:
+        return os.path.getsize(path) <= max_bytes
+    except (OSError, TypeError):
+        return False
 
 
 class _EndSeen:
@@ -417,15 +469,20 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
         capture = set(dialect.capture_codes)       # empty: the writer refuses, located
     vs0 = verify_settings_for(dialect, emit, settings.regen, units=set(writer.units_seen),
                               input_format=fmt, writer=_EndSeen, config=settings.dialect_config)
-    a = Program(program.info, ls.input)
+    from .sim.predicted import Keep, Prediction
+
+    predict = _predict_settings(settings, dialect, src)
+    keep_in = Keep(ls.input) if predict is not None else None
+    a = Program(program.info, keep_in if keep_in is not None else ls.input)
     name = str(dst or "<stdout>")
+    after = None
     if settings.parallel_verify and not ls.done:
         from .verify import verify_records
         from .verify.records import records
 
         kw = dict(ignore_kinds=vs0.ignore_kinds, ignore_codes=vs0.ignore_codes,
                   curve_tol_mm=vs0.arc_sagitta_mm, chunk_moves=vs0.stream_chunk_moves)
-        remote = _RemoteOutput(ls, name, dialect, capture, kw)
+        remote = _RemoteOutput(ls, name, dialect, capture, kw, predict=predict)
         try:
             for text in ls.lines:       # what the first pump queued locally
                 remote.send(text)
@@ -433,15 +490,23 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
             ls.remote = remote
             ra = records(a.items, input_dialect=a.info.dialect, expand_cycles_for=dialect, **kw)
             report = verify_records(ra, remote.records(), vs0, names=(a.info.file, name))
+            if predict is not None:     # the child times the output meanwhile
+                ls.predicted = Prediction(predict.of(keep_in.items), remote.predicted())
         finally:
             remote.close()
     else:
         b = read_posted_lines(ls.output_text(by_line=bool(capture)), name, dialect, capture)
         b.items = group_runs(b.items)    # runs give their records as arrays (lossless)
+        if predict is not None:
+            b.items = keep_out = Keep(b.items)
         report = verify_programs(a, b, vs0, output_dialect=dialect)
+        if predict is not None:
+            ls.predicted = Prediction(predict.of(keep_in.items), predict.of(keep_out.items))
     while ls.pump():
         pass
     out.close_temp()
+    if ls.predicted is not None and not _fits(out.temp_path, predict.max_bytes):
+        ls.predicted = Prediction()       # over the size limit: not timed, as before
     vs1 = verify_settings_for(dialect, emit, settings.regen, units=writer.units_seen,
                               input_format=fmt, writer=writer, config=settings.dialect_config)
     if vs1 != vs0:

@@ -1,22 +1,28 @@
-"""Predicted machining time before and after, for the batch summary.
+"""Predicted machining time before and after, for the summary line and the batch table.
 
-:class:`Predicting` wraps a per-file post function: after the post it runs
-the motion model (``postproc.sim.simulate``, see docs/motion-model.md) on the
-input and on the freshly written output with the machine profile of the post
-settings (``settings.machine`` / ``settings.machine_set``; else the dialect's
-default profile, the one regeneration uses) and adds ``time_before_s`` /
-``time_after_s`` to the figures.  It runs inside the worker, before the
-output is committed, so prediction is spread over the workers like the
-posting.  A program the motion model cannot time leaves both figures empty;
-it never fails the file.  ``--no-predict`` skips it (it roughly doubles the
-work per file).  The motion model holds a program's segments in arrays, so
-inputs larger than ``max_bytes`` (:data:`PREDICT_MAX_BYTES`, 1 MiB, about
-40k lines) are not timed: posting streams in bounded memory, prediction
-would not (``repost compare IN OUT`` times any size).
+A post asked to predict (``PostSettings.predict``) times its input and output while it
+verifies: the input from the grouped items the post already holds, the output in the
+verification child that reads it back, on the two cores at once
+(``postproc.pipeline_verify``, ``postproc.sim.predicted``); ``PostResult.predicted``
+holds the figures.  :func:`predict_times` reads and times the files instead, with the
+same figures (tests/test_predict_reuse.py): for a post that did not verify.
+
+:class:`Predicting` wraps a per-file post function and adds ``time_before_s`` /
+``time_after_s`` to the figures, on the machine profile of the post settings
+(``settings.machine`` / ``settings.machine_set``; else the dialect's default profile,
+the one regeneration uses).  It runs inside the worker, before the output is committed,
+so prediction is spread over the workers like the posting.  A program the motion model
+cannot time leaves both figures empty; it never fails the file.  ``--no-predict`` skips
+it.  The motion model holds a program's segments in arrays, so inputs larger than
+``max_bytes`` (default ``postproc.sim.predicted.PREDICT_MAX_BYTES``, 1 MiB, about 40k
+lines) are not timed:
+posting streams in bounded memory, prediction would not (``repost compare IN OUT``
+times any size).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -25,27 +31,61 @@ from ..errors import ReposError
 from .outcome import stats_from_result, warnings_from_result
 
 
-def _time(path: str, read_settings, profile) -> float:
+def _simulate(path: str, read_settings, profile):
+    """The motion model of the program at ``path``, from its grouped items (the same
+    segments as block by block, built as arrays: ``postproc.sim.predicted``)."""
     from ..parse import read_program
+    from ..runs import group_runs
     from ..sim import simulate
 
-    return float(simulate(read_program(path, read_settings).items, profile).total_time_s)
+    return simulate(group_runs(read_program(path, read_settings).items), profile)
 
 
-#: programs larger than this (about 40k lines) are not timed by default: the motion
-#: model holds a program's segments in arrays and costs about 35 us per block to
-#: set up, while posting streams in bounded memory
-PREDICT_MAX_BYTES = 1024 * 1024
+def _time(path: str, read_settings, profile) -> float:
+    return float(_simulate(path, read_settings, profile).total_time_s)
+
+
+def predict_mode(settings: Any, explain: bool) -> str:
+    """``PostSettings.predict`` for a post whose summary gives the predicted times, and
+    with ``explain`` the line saying why (:func:`explain_saving`): that line needs the
+    shares at >= 95 % of F unless ``--points original`` keeps every point."""
+    regen = getattr(settings, "regen", None)
+    if explain and getattr(regen, "points", "original") != "original":
+        return "explain"
+    return "times"
+
+
+def with_predict(settings: Any, mode: str) -> Any:
+    """``settings`` asking the post to predict (``mode``), where its settings have the
+    field (a :class:`postproc.pipeline.PostSettings`); else unchanged."""
+    if dataclasses.is_dataclass(settings) and any(
+            f.name == "predict" for f in dataclasses.fields(settings)):
+        return dataclasses.replace(settings, predict=mode)
+    return settings
+
+
+def post_times(result: Any, in_path: str, out_path: str, settings: Any,
+               max_bytes: int | None = None) -> tuple[float, float] | None:
+    """The ``(before, after)`` times of a post: those it predicted while verifying
+    (``result.predicted``), else :func:`predict_times` of the files."""
+    pred = getattr(result, "predicted", None)
+    if pred is not None:
+        return pred.times_s
+    return predict_times(in_path, out_path, settings, max_bytes)
 
 
 def predict_times(in_path: str, out_path: str, settings: Any,
-                  max_bytes: int = PREDICT_MAX_BYTES) -> tuple[float, float] | None:
+                  max_bytes: int | None = None) -> tuple[float, float] | None:
     """Predicted machining time ``(before, after)`` in s of ``in_path`` and the posted
     ``out_path`` with the post's machine profile (``settings.machine`` /
     ``settings.machine_set``; else the dialect's default profile, as regeneration
     uses: ``postproc.sim.profiles.settings_machine``).  ``None`` where the motion model
-    cannot time a program or a file is larger than ``max_bytes``; never raises a
-    ReposError, because a prediction must not fail a post."""
+    cannot time a program or a file is larger than ``max_bytes`` (None: ``PREDICT_MAX_BYTES``);
+    never raises a ReposError, because a prediction must not fail a post."""
+    if max_bytes is None:
+        from ..sim.predicted import PREDICT_MAX_BYTES
+
+        max_bytes = PREDICT_MAX_BYTES
     try:
         if os.path.getsize(in_path) > max_bytes or os.path.getsize(out_path) > max_bytes:
             return None
@@ -75,15 +115,17 @@ class Predicting:
     """``post`` plus predicted times (picklable when ``post`` is module-level)."""
 
     post: Callable[[str, str, Any], Any]
-    max_bytes: int = PREDICT_MAX_BYTES
+    max_bytes: int | None = None            # None: postproc.sim.predicted.PREDICT_MAX_BYTES
 
     def __call__(self, in_path: str, out_path: str, settings: Any) -> dict[str, Any]:
+        if self.max_bytes is None:          # the post times while it verifies
+            settings = with_predict(settings, "times")
         result = self.post(in_path, out_path, settings)
         stats: dict[str, Any] = dict(stats_from_result(result))
         stats["warnings"] = warnings_from_result(result)    # kept for the batch report
         if stats.get("time_before_s") is not None and stats.get("time_after_s") is not None:
             return stats
-        times = predict_times(in_path, out_path, settings, self.max_bytes)
+        times = post_times(result, in_path, out_path, settings, self.max_bytes)
         if times is None:
             return stats
         before, after = times
@@ -94,19 +136,18 @@ class Predicting:
 
 #: below this predicted saving (in %) a post "changes nothing" and says why
 NO_GAIN_PCT = 0.5
-#: trajectory samples per program for the explanation (a coarser period for long ones)
-EXPLAIN_SAMPLES = 200_000
 
 
-def _share(path: str, read, profile) -> float:
-    """Share of the feed path run at >= 95 % of F (``shares_at_95pct_feed``)."""
-    from ..parse import read_program
-    from ..sim import simulate
-    from ..sim.report import shares_at_95pct_feed
+def _share(path: str, read, profile, predicted=None) -> float:
+    """Share of the feed path run at >= 95 % of F (``shares_at_95pct_feed``): the one the
+    post computed (``predicted``, a :class:`~postproc.sim.predicted.Predicted`), else
+    from the file."""
+    from ..sim.predicted import share_at_95pct_feed
 
-    sim = simulate(read_program(path, read).items, profile)
-    return shares_at_95pct_feed(sim, sim.trajectory(max_samples=EXPLAIN_SAMPLES,
-                                                    with_servo=False))[1]
+    share = getattr(predicted, "share_at_95pct_feed", None)
+    if share is not None:
+        return share
+    return share_at_95pct_feed(_simulate(path, read, profile))
 
 
 def explain_saving(in_path: str, out_path: str, settings: Any, result: Any,
@@ -139,9 +180,11 @@ def explain_saving(in_path: str, out_path: str, settings: Any, result: Any,
                 f"uses --tolerance {tol:g} mm (the controller's own corner tolerance), so no point "
                 "could move; raise --tolerance or set --cl-tolerance")
     try:
+        pred = getattr(result, "predicted", None)
         profile, read_in, read_out = _setup(settings)
-        before = _share(in_path, read_in, profile)
-        after = _share(out_path, read_out, profile) if gain else before
+        before = _share(in_path, read_in, profile, getattr(pred, "before", None))
+        after = _share(out_path, read_out, profile, getattr(pred, "after", None)) \
+            if gain else before
     except (ReposError, ImportError, ValueError, ArithmeticError, AttributeError, OSError):
         return "the motion model could not say why (run 'repost compare IN OUT')"
     shares = (f"at >= 95 % of F on {100 * before:.0f} % of the path before, "

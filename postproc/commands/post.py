@@ -208,14 +208,16 @@ def _post_one(args: argparse.Namespace, settings):
 
     from ..emit.output import place, private_dir, resolve_target
     from ..errors import ReposError, about_input
+    from ..batch.predict import predict_mode, with_predict
     from ..pipeline import post_file
 
     predict = getattr(args, "predict", True) and not getattr(args, "quiet", False)
     with private_dir() as tmp:
         src = _spool_stdin(tmp) if args.inputs[0] == "-" else args.inputs[0]
         out = f"{tmp}/stdout.nc" if args.output == "-" and predict else args.output
-        try:
-            result = post_file(src, out, settings)
+        try:   # with predict, the post times input and output while it verifies
+            result = post_file(src, out, with_predict(settings, predict_mode(settings, True))
+                               if predict else settings)
             if out != args.output:
                 place(out, resolve_target("-", True), True)
         except ReposError as err:
@@ -248,9 +250,9 @@ def _prediction(src: str, out: str, settings, result) -> list[str]:
     if getattr(result, "notes", ()) and result.notes[0].startswith("5-axis"):
         return ["predicted machining time: not computed for a 5-axis post (the motion "
                 "model has no rotary axes)"]
-    from ..batch.predict import explain_saving, predict_times
+    from ..batch.predict import explain_saving, post_times
 
-    times = predict_times(src, out, settings)
+    times = post_times(result, src, out, settings)
     if times is None:
         return ["predicted machining time: not computed (program too large or not timeable; "
                 "run 'repost compare IN OUT')"]
