@@ -213,8 +213,14 @@ def verify_settings_for(dialect, emit: EmitSettings, regen: RegenSettings, *, un
     h = dialect.resolution_mm("inch" if inch else "mm")
     fstep = 10.0 ** -dialect.number_format("F", "inch" if inch else "mm").decimals
     ignore = ["program_number"]
-    if emit.smoothing or not dialect.supports_smoothing:
-        ignore.append("smoothing")
+    # the writer drops the input's smoothing (it writes its own, or the dialect has no
+    # codes): left out of the input side only; its own blocks out of the output side
+    input_ignore = ("smoothing",) if emit.smoothing or not dialect.supports_smoothing else ()
+    declared = ()
+    if emit.smoothing and dialect.supports_smoothing:
+        from .verify.declared import smoothing_texts
+
+        declared = smoothing_texts(dialect)
     added_end = ""
     if not writer.end_seen and dialect.default_end_code:
         added_end = dialect.default_end_code     # the output has exactly this one more
@@ -242,7 +248,8 @@ def verify_settings_for(dialect, emit: EmitSettings, regen: RegenSettings, *, un
                           rotary_tolerance_deg=max(1e-3, rot_step / 2 * 1.001 + 1e-9),
                           ignore_kinds=tuple(ignore), ignore_codes=tuple(canon(c) for c in codes),
                           added_end_code=added_end and " ".join(canon(w) for w in added_end.split()),
-                          added_groups=tuple(added))
+                          added_groups=tuple(added), input_ignore_kinds=input_ignore,
+                          declared_smoothing=declared)
 
 
 def _blend_text(dialect, tolerance_mm: float, inch: bool) -> str:
@@ -266,6 +273,7 @@ def _output_reader(conn, file: str, dialect, capture: set, kw: dict, parent_end=
     from .runtime import tune_gc
     from .runs import group_runs
     from .sim.predicted import Keep
+    from .verify.declared import strip_declared
     from .verify.records import FEED, records
 
     tune_gc()                   # this process is ours (a child of the post)
@@ -295,9 +303,11 @@ def _output_reader(conn, file: str, dialect, capture: set, kw: dict, parent_end=
         batch: list = []
         moves = 0
         limit = kw.get("chunk_moves", 16384)
+        kw = dict(kw)
         items = group_runs(prog.items)
         if predict is not None:
             items = keep = Keep(items)
+        items = strip_declared(items, kw.pop("declared", ()), file)   # the post's own blocks
         # grouped, the output's runs give their records as arrays (lossless for the
         # verifier: tests/test_pipeline_tee.py); sent in batches of at most 256 records
         # or one chunk's worth of moves (one message per record made a program with an
@@ -480,15 +490,17 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
         from .verify import verify_records
         from .verify.records import records
 
-        kw = dict(ignore_kinds=vs0.ignore_kinds, ignore_codes=vs0.ignore_codes,
-                  curve_tol_mm=vs0.arc_sagitta_mm, chunk_moves=vs0.stream_chunk_moves)
+        from .verify.declared import record_kw
+
+        kw = dict(record_kw(vs0, "output"), declared=vs0.declared_smoothing)
         remote = _RemoteOutput(ls, name, dialect, capture, kw, predict=predict)
         try:
             for text in ls.lines:       # what the first pump queued locally
                 remote.send(text)
             ls.lines.clear()
             ls.remote = remote
-            ra = records(a.items, input_dialect=a.info.dialect, expand_cycles_for=dialect, **kw)
+            ra = records(a.items, input_dialect=a.info.dialect, expand_cycles_for=dialect,
+                         **record_kw(vs0, "input"))
             report = verify_records(ra, remote.records(), vs0, names=(a.info.file, name))
             if predict is not None:     # the child times the output meanwhile
                 ls.predicted = Prediction(predict.of(keep_in.items), remote.predicted())

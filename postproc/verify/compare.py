@@ -12,7 +12,9 @@ Checks (each reported with what it compared):
 5. **arcs** -- the same full-turn arcs, in direction and turns;
 6. **feeds** -- the feed rate is equal along the path;
 7. **path** -- the symmetric Hausdorff distance between the feed paths
-   (:mod:`postproc.verify.hausdorff`) is at most ``max_distance_mm``.
+   (:mod:`postproc.verify.hausdorff`) is at most ``max_distance_mm``, and compared
+   pieces are as long as each other within what that distance allows
+   (:mod:`postproc.verify.passes`: a pass dropped or repeated).
 """
 
 from __future__ import annotations
@@ -25,6 +27,9 @@ import numpy as np
 
 from ..model import PLANE_AXES, Program
 from .hausdorff import _arc_total, _one_way, _paired, _polylines
+from .declared import record_kw, strip_declared
+from .passes import length_failure
+from .passes import sweep as _sweep
 from .records import CYCLE, EVENT, FEED, RAPID, ROTARY, TURN, Extract, FeedChunk, records
 from .settings import Check, VerifyReport, VerifySettings, _axes, _cycle, _p, _turn
 
@@ -47,22 +52,7 @@ def _show(keys) -> str:
 
 # -- streaming comparison ----------------------------------------------------------------------
 DISCRETE = (EVENT, RAPID, CYCLE, ROTARY, TURN)
-TWO_PI = 2 * math.pi
-
-
-def _sweep(start, end, arc) -> tuple[float, float]:
-    """Signed swept angle (rad, counter-clockwise positive, full turns included) and
-    radius of one arc move (:func:`_arc_count`'s rule: equal ends = a full turn)."""
-    i0, i1, _ = PLANE_AXES[arc.plane]
-    c = arc.center
-    a0 = math.atan2(start[i1] - c[i1], start[i0] - c[i0])
-    a1 = math.atan2(end[i1] - c[i1], end[i0] - c[i0])
-    sw = ((a0 - a1) if arc.clockwise else (a1 - a0)) % TWO_PI
-    if sw < 1e-9:
-        sw = TWO_PI
-    sw += TWO_PI * max(arc.turns - 1, 0)
-    r = math.hypot(start[i0] - c[i0], start[i1] - c[i1])
-    return (-sw if arc.clockwise else sw), r
+TWO_PI = 2 * math.pi   # (the sweep of one arc move: postproc.verify.passes.sweep)
 
 
 class _Turns:
@@ -159,7 +149,7 @@ class _Side:
         if kind == EVENT:                # an event ends a run of arcs: count the turns
             self.turns.close()          # before it, so it is placed relative to them
             self._flush_turns(keep)
-            r = (*r, self.count[TURN])
+            r = (*r, self.count[TURN], bool(self.n_disc or self.length))   # after a move?
         self._add(r, keep)
         if kind == EVENT:
             self.n_events += len(r[1])
@@ -217,6 +207,8 @@ class _Stream:
         self.max_buffer = 0
         self.end_added = False           # the added end code was found at b's end
         self.added_left = list(s.added_groups)
+        self.added_late: tuple | None = None    # an added group found after b's first move
+        self.length_fail: tuple | None = None   # the first piece pair of unequal length
 
     # discrete records: compared as soon as both sides have one
     def _discrete(self) -> None:
@@ -225,7 +217,12 @@ class _Stream:
         for kind in DISCRETE:
             qa, qb = a.q[kind], b.q[kind]
             while kind == EVENT and qb and qb[0][1] in self.added_left:
-                self.added_left.remove(qb.popleft()[1])
+                r = qb.popleft()
+                self.added_left.remove(r[1])
+                if r[5] and self.added_late is None:
+                    self.added_late = (f"the block {_show(r[1])} the post writes before the "
+                                       f"first move is at {b.name}:{r[2]}, after moves",
+                                       (0, r[2]))
             while qa and qb:
                 ra, rb = qa.popleft(), qb.popleft()
                 if self.fail[kind] is None:
@@ -301,6 +298,9 @@ class _Stream:
     def _compare(self, ca: FeedChunk, cb: FeedChunk) -> None:
         """Compare piece ``ca`` of one path with piece ``cb`` of the other."""
         s = self.s
+        if self.length_fail is None:           # a pass dropped or repeated (verify.passes)
+            self.length_fail = length_failure(ca, cb, s.max_distance_mm,
+                                              (self.a.name, self.b.name))
         fa = (ca.start, ca.end, ca.feed, ca.line, ca.arcs)
         fb = (cb.start, cb.end, cb.feed, cb.line, cb.arcs)
         total = max(_arc_total(fa, s), _arc_total(fb, s))
@@ -464,6 +464,8 @@ class _Stream:
         nb = b.count[kind] - (1 if kind == EVENT and self.end_added else 0)
         if kind == EVENT:
             nb -= len(self.s.added_groups) - len(self.added_left)
+            if fail is None and self.added_late is not None:
+                fail = self.added_late
             if fail is None and self.added_left:
                 fail = (f"the block {_show(self.added_left[0])} the post writes is missing "
                         f"from {b.name}", (0, 0))
@@ -498,6 +500,8 @@ class _Stream:
         how = "moves one for one" if self.paired_only else "certified bound, KD-tree"
         note = "".join(sorted(self.notes))
         limit = s.max_distance_mm
+        if self.dmax <= limit and self.length_fail is not None:
+            return Check("path", False, *self.length_fail)
         if self.dmax <= limit:
             return Check("path", True, f"symmetric Hausdorff distance of the feed paths <= "
                          f"{self.dmax:.6f} mm ({how}, piecewise; limit {limit:g} mm{note})")
@@ -569,8 +573,6 @@ def verify_programs(a: Program, b: Program, settings: VerifySettings = VerifySet
 
     ``a``'s canned cycles that ``output_dialect`` (default: ``b``'s registered
     dialect) lacks are compared as the moves the writer expands them into."""
-    kw = dict(ignore_kinds=settings.ignore_kinds, ignore_codes=settings.ignore_codes,
-              curve_tol_mm=settings.arc_sagitta_mm, chunk_moves=settings.stream_chunk_moves)
     if output_dialect is None:
         from ..dialects import get_dialect
         from ..errors import ReposError
@@ -579,6 +581,8 @@ def verify_programs(a: Program, b: Program, settings: VerifySettings = VerifySet
             output_dialect = get_dialect(b.info.dialect)
         except ReposError:
             output_dialect = None
-    ra = records(a.items, input_dialect=a.info.dialect, expand_cycles_for=output_dialect, **kw)
-    rb = records(b.items, input_dialect=b.info.dialect, file=b.info.file, **kw)
+    ra = records(a.items, input_dialect=a.info.dialect, expand_cycles_for=output_dialect,
+                 **record_kw(settings, "input"))
+    rb = records(strip_declared(b.items, settings.declared_smoothing, b.info.file),
+                 input_dialect=b.info.dialect, file=b.info.file, **record_kw(settings, "output"))
     return verify_records(ra, rb, settings, names=(a.info.file, b.info.file))

@@ -27,8 +27,17 @@ class VerifySettings:
     #: the end code the writer added to an input without one ("" = none): the output
     #: must end with exactly that event group more than the input
     added_end_code: str = ""
-    #: event groups the post adds to the output (a blend block): each must be there once
+    #: event groups the post adds to the output (a blend block): each must be there once,
+    #: before the output's first move (the post writes it in the header)
     added_groups: tuple = ()
+    #: event kinds the post drops from its input (smoothing where it writes its own, or
+    #: where the dialect has none): left out of the input side only, so one in the
+    #: output is a difference
+    input_ignore_kinds: tuple[str, ...] = ()
+    #: ``(on, off)``: the smoothing blocks the post writes of its own (``--smoothing``), as
+    #: the reader gives their text (``G5.1 Q1``): left out of the output side where the
+    #: writer places them (postproc.verify.declared); any other is compared
+    declared_smoothing: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
