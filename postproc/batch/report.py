@@ -187,10 +187,14 @@ def render_page(f: Mapping[str, Any], plots: list[tuple[str, bytes]], back: str,
 
 def write_report(path: str, data: Mapping[str, Any],
                  plots: Mapping[str, list[tuple[str, bytes]]] | None = None) -> None:
-    """Write ``data`` as JSON or HTML (by extension), atomically."""
+    """Write ``data`` as JSON or HTML (by extension), atomically; temporaries a killed
+    run left in the report's folders are removed first (``clean_stale_temps``)."""
+    from ..emit.output import clean_stale_temps
     from ..errors import ReposError
 
     ext = os.path.splitext(path)[1].lower()
+    folder = os.path.dirname(path) or "."
+    clean_stale_temps([folder, os.path.join(folder, os.path.basename(path) + ".files")])
     if ext == ".json":
         text = json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n"
     elif ext in (".html", ".htm"):
@@ -220,17 +224,31 @@ def _write_pages(folder: str, data: Mapping[str, Any], plots, back: str) -> None
 
 
 def _atomic_write(path: str, text: str) -> None:
+    """``text`` to ``path`` through a temporary of ``postproc.emit.output``'s pattern
+    (``.NAME.repost-tmp-PID-TAIL``) in the same folder, then ``os.replace``: a run
+    killed while writing leaves a temporary the next run's ``clean_stale_temps``
+    removes (:func:`write_report` cleans its folders first), and a catchable signal
+    removes it at once."""
+    import tempfile
+
+    from ..emit.output import forget_temp, register_temp, temp_prefix
     from ..errors import ReposError
 
-    tmp = f"{path}.repost-tmp-{os.getpid()}"
+    folder, name = os.path.split(path)
+    tmp = None
     try:
-        with open(tmp, "w", encoding="utf-8") as f:
+        fd, tmp = tempfile.mkstemp(prefix=temp_prefix(name), suffix=".tmp", dir=folder or ".")
+        register_temp(tmp)
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
         os.replace(tmp, path)
+        forget_temp(tmp)
     except OSError as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        if tmp is not None:
+            forget_temp(tmp)
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
         raise ReposError(Code.OUTPUT_NOT_WRITTEN, f"report could not be written: {exc.strerror or exc}",
                          file=path) from None

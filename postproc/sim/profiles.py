@@ -131,14 +131,17 @@ def check_profile(p: MachineProfile, *, file: str = "<profile>") -> MachineProfi
     return p
 
 
-#: what the profile name ``default`` means, and the ``--machine`` default of the commands
-#: that post nothing (analyze, compare)
+#: what the profile name ``default`` means, and the profile of the commands that post
+#: nothing and so have no dialect (analyze, compare)
 DEFAULT = "linuxcnc-2.9"
 
 
 def default_machine(dialect) -> str | None:
-    """The one default rule: a post's machine profile is its dialect's ``machine``
-    attribute (``Dialect.machine``); ``None`` when it has none (''), or no dialect."""
+    """The one default rule: the machine profile is the dialect's ``machine`` attribute
+    (``Dialect.machine``; ``None`` when it has none, ''); with no dialect at all (a
+    command that posts nothing: ``analyze``, ``compare``) it is :data:`DEFAULT`."""
+    if dialect is None:
+        return DEFAULT
     return getattr(dialect, "machine", "") or None
 
 
@@ -147,8 +150,9 @@ def resolve_machine(spec: str | None, overrides: Sequence[str] = (), *, dialect=
     """The machine profile of a post, predict, report or plot -- the only place it is chosen.
 
     ``spec`` (``--machine``) when given; else :func:`default_machine` of ``dialect``
-    (a Dialect object) when a profile is ``needed`` (regeneration, prediction,
-    plots) or ``overrides`` are given; a dialect without one gets the generic
+    (a Dialect object; ``None`` for the commands that post nothing) when a profile is
+    ``needed`` (regeneration, prediction, plots, analyze, compare) or ``overrides`` are
+    given; a dialect without one gets the generic
     :class:`~postproc.sim.profile.MachineProfile` defaults.  ``None`` when
     nothing needs a profile.  RP603 for overrides with no profile to apply to.
     """

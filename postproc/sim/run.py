@@ -5,19 +5,23 @@ from __future__ import annotations
 import argparse
 
 from .profile import MachineProfile
-from .profiles import DEFAULT as DEFAULT_MACHINE
+from .profiles import DEFAULT
 
 
 def add_machine_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--machine", metavar="P", default=DEFAULT_MACHINE,
-                        help=f"machine profile: a built-in name or a TOML file (default {DEFAULT_MACHINE})")
+    parser.add_argument("--machine", metavar="P", default=None,
+                        help="machine profile: a built-in name or a TOML file (default: the "
+                             f"profile 'default', {DEFAULT}: these commands post nothing, so "
+                             "there is no dialect to take it from)")
     parser.add_argument("--machine-set", metavar="KEY=VALUE", action="append", default=[],
                         help="override one profile key (repeatable), e.g. corner_tolerance_mm=0.005")
 
 
 def profile_from_args(args: argparse.Namespace) -> MachineProfile:
-    from .profiles import load_profile
-    return load_profile(args.machine, args.machine_set)
+    """The profile of ``analyze`` / ``compare``: ``postproc.sim.profiles.resolve_machine``
+    with no dialect (the one default rule: ``--machine``, else ``default``)."""
+    from .profiles import resolve_machine
+    return resolve_machine(args.machine, tuple(args.machine_set), dialect=None, needed=True)
 
 
 def simulate_files(args: argparse.Namespace, paths: list[str]):
