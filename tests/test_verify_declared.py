@@ -22,13 +22,18 @@ from postproc.parse import read_program
 from postproc.pipeline import read_posted
 from postproc.verify import verify_programs
 
-PROG = """\
+#: the start of both programs: a tool, the spindle, down into the first cut
+START = """\
 G21 G90 G17
 T1 M6
 S10000 M3
 G0 X0 Y0 Z5
 G1 Z-1 F300
 G1 X10 F1200
+"""
+
+#: two tools, each cutting (smoothing on and off around each)
+PROG = START + """\
 G1 X10 Y10
 G1 X0 Y10
 G1 X0 Y0
@@ -45,13 +50,7 @@ M30
 
 #: a zigzag with repeated passes over the same line, then a contour run twice (a spring
 #: pass): the same feed path as a set whichever passes are dropped
-ZIG = """\
-G21 G90 G17
-T1 M6
-S10000 M3
-G0 X0 Y0 Z5
-G1 Z-1 F300
-G1 X10 F1200
+ZIG = START + """\
 G1 X0
 G1 X10
 G1 X0

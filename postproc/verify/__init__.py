@@ -8,7 +8,10 @@ The package, by layer:
   bound, the certified symmetric-Hausdorff bound), on :mod:`postproc.geometry`;
 * :mod:`.compare` -- the lockstep comparison of two record streams and its report;
 * :mod:`.settings` -- the tolerances, the report types and the rules tying the path
-  limit to the output resolution.
+  limit to the output resolution;
+* :mod:`.declared` -- what the post writes of its own (its smoothing blocks, where the
+  writer places them) and drops from its input, told apart from what it must keep;
+* :mod:`.passes` -- the length check (a repeated pass dropped or added).
 
 The lockstep with the child process that reads the posted output back lives in
 :mod:`postproc.pipeline`.  docs/verification.md lists what is compared.
