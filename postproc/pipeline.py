@@ -57,6 +57,7 @@ class PostResult:
     budget: object | None = None             # postproc.budget.split.Budget (--tolerance split)
     seconds: float = 0.0
     notes: tuple[str, ...] = ()              # e.g. the 5-axis branch's counts
+    predicted: object | None = None          # postproc.sim.predicted.Prediction (settings.predict)
 
     def summary(self) -> str:
         dev = "not verified" if self.max_deviation_mm is None else \
@@ -251,6 +252,7 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                           + ((executed.warning,) if executed and executed.warning else ()))),
                       executed=executed, budget=budget,
                       seconds=time.perf_counter() - t0,
+                      predicted=None if ls is None else ls.predicted,
                       notes=multi.notes(settings.regen.points) if multi is not None else ())
 
 

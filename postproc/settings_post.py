@@ -39,3 +39,5 @@ class PostSettings:
     jobs: int = 1                            # --jobs: worker processes for regeneration
     parallel_verify: bool = True             # read the output back in a child process
     tolerance_mm: float | None = None        # --tolerance: executed-path budget (postproc.budget)
+    predict: str = ""                        # "times" / "explain": time input and output while
+    #                                          verifying (PostResult.predicted; pipeline_verify)
