@@ -60,8 +60,6 @@ def test_dialect_default_machine_carries_kinematics_for_any_points(points, tmp_p
     assert "A45." in out.read_text()
 
 
-@pytest.mark.xfail(strict=True, reason="parse/ G-code reader: G43.4 (Fanuc RTCP, the dialect's tcp_on) "
-                                       "is RP110 unknown G code, so repost cannot read its own output")
 @pytest.mark.parametrize("command", ["analyze", "parse"])
 def test_repost_reads_its_own_fanuc_5axis_output(command, tmp_path, capsys):
     """``repost compare IN OUT`` / ``analyze OUT`` after a 5-axis Fanuc post (README:

@@ -30,6 +30,8 @@ MODAL: dict[str, tuple[str, str]] = {
     "G42.1": ("cutter_comp", "right"),
     "G43": ("length", "on"), "G49": ("length", "off"),
     "G43.1": ("length_other", "G43.1"), "G43.2": ("length_other", "G43.2"),
+    # Fanuc tool centre point control (RTCP, with H), the tcp_on of fanuc/gnc62 5-axis posts
+    "G43.4": ("length_other", "G43.4"), "G43.5": ("length_other", "G43.5"),
     "G98": ("retract", "G98"), "G99": ("retract", "G99"),
     "G61": ("path", "G61"), "G61.1": ("path", "G61.1"), "G64": ("path", "G64"),
     "G96": ("spindle_mode", "G96"), "G97": ("spindle_mode", "G97"),
