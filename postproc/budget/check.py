@@ -63,7 +63,7 @@ class ExecutedBound:
         if self.tolerance_mm is None or self.program_blend_mm is None or not self.ok \
                 or self.bound_mm <= self.tolerance_mm + self.slack_mm + 1e-9:
             return None
-        return (f"the input sets its own G64 P{self.program_blend_mm:g} (kept as written): the "
+        return (f"the input sets its own {self._own_g64()} (kept as written): the "
                 f"executed path may leave the input by {self.bound_mm:.4f} mm there, above "
                 f"--tolerance {self.tolerance_mm:g}; repost's own part stays within it")
 
@@ -79,6 +79,10 @@ class ExecutedBound:
         return (f"CL deviation {self.cl_deviation_mm:.6f} mm{own}, {ctl}, executed-path bound "
                 f"{self.bound_mm:.6f} mm{self._limit()} ({self.rule})")
 
+    def _own_g64(self) -> str:
+        p = self.program_blend_mm
+        return "G64 without a tolerance (G64 alone or P0)" if p == float("inf") else f"G64 P{p:g}"
+
     def _limit(self) -> str:
         """The comparison actually checked: ``<= T``, or ``<= T + s output rounding``
         when the bound passes only with the output-resolution slack (a true statement,
@@ -89,7 +93,7 @@ class ExecutedBound:
         if self.bound_mm <= t + 1e-9:
             return f" <= {t:g}"
         if self.ok and self.bound_mm > t + self.slack_mm + 1e-9:
-            return f" > {t:g} by the input's own G64 P{self.program_blend_mm:g}"
+            return f" > {t:g} by the input's own {self._own_g64()}"
         if self.ok:
             return f" <= {t:g} + {self.slack_mm:.6f} output rounding"
         return f" > {t:g}"
@@ -121,7 +125,7 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
         return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm)
     inp = from_items(read_program(input_path, read_settings).items)
     own_part = additive                 # repost's own part: CL deviation + P + Q written
-    prog = _program_blend_mm(inp)
+    prog = _program_blend_mm(inp, profile)
     if prog is not None:
         additive = cl_deviation_mm + max(p, prog) + (max(q, prog) if q is not None else 0.0)
     ref = feed_segments(inp)
@@ -161,13 +165,15 @@ def _sampled_distance_mm(segments, reference, step_mm: float) -> float:
     return max_distance_mm(pts, *reference)
 
 
-def _program_blend_mm(path) -> float | None:
-    """The largest ``G64 P`` the program itself sets over its feed moves (None: none)."""
+def _program_blend_mm(path, profile) -> float | None:
+    """The largest ``G64 P`` the program itself sets over its feed moves (None: none; inf:
+    LinuxCNC's bare ``G64`` / ``P0``, no tolerance)."""
     import numpy as np
 
-    from ..sim.path import RAPID
+    from ..sim.path import RAPID, no_tolerance_as_profile
 
     tol = path.tolerance_mm[path.kind != RAPID] if len(path) else path.tolerance_mm
+    tol = no_tolerance_as_profile(tol, profile)
     tol = tol[~np.isnan(tol)]
     return float(tol.max()) if tol.size else None
 

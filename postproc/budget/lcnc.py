@@ -54,7 +54,7 @@ def blend_reach_mm(d_mm, alpha_rad) -> np.ndarray:
 def _corners(path, profile):
     """Corner data between consecutive feed lines that blend: index k (segment k / k+1),
     turning angle, tangent length of the model's blend."""
-    from ..sim.path import LINE
+    from ..sim.path import LINE, no_tolerance_as_profile
     from ..sim.transitions import blend_distance_mm
 
     n = len(path)
@@ -68,8 +68,8 @@ def _corners(path, profile):
     feed = np.minimum(path.feed_mm_s[k], path.feed_mm_s[k + 1])
     feed = np.minimum(np.nan_to_num(feed, nan=np.inf), profile.max_feed_mm_min / 60.0)
     # the program's own G64 P (per segment, as the look-ahead reads it); nan: the profile's
-    tol = np.where(np.isnan(path.tolerance_mm[k + 1]), profile.corner_tolerance_mm,
-                   path.tolerance_mm[k + 1])
+    own = no_tolerance_as_profile(path.tolerance_mm[k + 1], profile)
+    tol = np.where(np.isnan(own), profile.corner_tolerance_mm, own)
     d = np.zeros(k.size)
     for t in np.unique(tol):
         sel = tol == t

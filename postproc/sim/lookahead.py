@@ -28,7 +28,7 @@ import numpy as np
 
 from ..jit import clip
 
-from .path import ARC, RAPID, Path
+from .path import ARC, RAPID, Path, no_tolerance_as_profile
 from .profile import MachineProfile
 from .transitions import blend_distance_mm, corner_speed_and_blend, corner_speed_mm_s
 
@@ -65,7 +65,7 @@ def _corner_caps(path: Path, profile: MachineProfile, alpha: np.ndarray, feed: n
     l1, l2 = path.length[:-1], path.length[1:]
     a = alpha[1:-1]
     f = np.minimum(feed[:-1], feed[1:])
-    tol = path.tolerance_mm[1:]
+    tol = no_tolerance_as_profile(path.tolerance_mm[1:], profile)
     unset = np.isnan(tol)
     if unset.all():                      # no G64 P in the program: one group, no masks
         cap[1:-1], blend[1:-1] = corner_speed_and_blend(l1, l2, a, profile, f)

@@ -150,9 +150,23 @@ def _events(b: _Builder, block: Block) -> None:
             elif code.startswith("G64"):
                 b.exact = False
                 m = _P_WORD.search(e.text or "")
-                b.tolerance = float(m.group(1)) if m else math.nan
                 q = _Q_WORD.search(e.text or "")          # LinuxCNC: P also sets Q
+                if code == "G64" and (m is None or float(m.group(1)) <= 0.0):
+                    # LinuxCNC: G64 alone or P0 is "no tolerance" (inf; other planners read
+                    # it as their own tolerance: no_tolerance_as_profile) and merges nothing
+                    b.tolerance = math.inf
+                    b.naivecam = float(q.group(1)) if q else 0.0
+                    continue
+                b.tolerance = float(m.group(1))
                 b.naivecam = float(q.group(1)) if q else b.tolerance
+
+
+def no_tolerance_as_profile(tol: np.ndarray, profile) -> np.ndarray:
+    """Per-segment ``G64`` tolerances as ``profile``'s planner reads them: ``inf`` (a bare
+    ``G64`` / ``P0``: LinuxCNC's "no tolerance") is nan (the profile's) on other planners."""
+    if getattr(profile, "planner", "generic") == "linuxcnc":
+        return tol
+    return np.where(np.isinf(tol), np.nan, tol)
 
 
 def _cycle(b: _Builder, block: Block, pos: np.ndarray, rapid_mm_s: float) -> None:
