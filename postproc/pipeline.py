@@ -155,7 +155,6 @@ from .pipeline_verify import (_LineStream, _Lockstep, _RemoteOutput,  # noqa: F4
 def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings) -> PostResult:
     """Post one file (module docstring); raises :class:`ReposError` on any failure."""
     from .dialects import get_dialect
-    from .runs import group_runs
 
     t0 = time.perf_counter()
     src = Path(in_path)
@@ -181,10 +180,30 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                            needed=settings.regen.points != "original")
     if emit.blend_tolerance_mm is None and dialect.blend and profile is not None:
         emit = replace(emit, blend_tolerance_mm=float(profile.corner_tolerance_mm))
-    from .budget.post import certify, plan
+    from .budget.post import plan
+    from .budget.split import points_kept
 
     regen, emit, profile, budget = plan(src, settings, dialect, emit, profile)
-    settings = replace(settings, regen=regen)
+    try:
+        return _post_planned(src, dst, out_path, replace(settings, regen=regen), dialect, emit,
+                             profile, budget, t0)
+    except ReposError as err:
+        if err.code != Code.TOLERANCE_EXCEEDED or budget is None or budget.keep_points:
+            raise
+        kept = points_kept(budget, err.message)
+    # the split was judged on the program's first runs; the whole program's regenerated
+    # points left T: posted again with the points as programmed (QA-11)
+    return _post_planned(src, dst, out_path,
+                         replace(settings, regen=replace(regen, points="original")), dialect,
+                         emit, profile, kept, t0)
+
+
+def _post_planned(src: Path, dst: Path | None, out_path, settings: PostSettings, dialect, emit,
+                  profile, budget, t0: float) -> PostResult:
+    """Read, group, regenerate, emit, verify and write one post whose budget is planned."""
+    from .budget.post import certify
+    from .runs import group_runs
+    from .verify import check_resolution
 
     program = _read(src, settings.read)
     multi = None

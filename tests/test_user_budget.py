@@ -117,3 +117,50 @@ def test_program_own_g64_without_tolerance_is_in_the_executed_path_bound(own, tm
         assert float(m.group(1)) >= 0.2, err        # the real planner: 0.207
     else:
         assert "RP702" in err
+
+
+def test_real_cam_surface_posts_corner_aware_on_linuxcnc_by_default(corpus, tmp_path, capsys):
+    """FreeCAD's 3D-surface program of the corpus, the default corner-aware post: refused
+    (RP702 bound 0.013273 mm > 0.01) although the plan's second candidate (the CL points
+    kept, G64 P0.009: predicted 113.72 s, the same as the first) is within the tolerance
+    (``--points iso-chord`` posts exactly that: bound 0.0093)."""
+    src = corpus / "gcode_cam" / "freecad_surface_Starlink_suport.nc"
+    out = tmp_path / "out.ngc"
+    rc = main([str(src), "--dialect", "linuxcnc", "--points", "corner-aware", "-o", str(out),
+               "--jobs", "1", "--no-predict"])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+
+
+def test_whole_program_failing_the_check_falls_back_to_the_points_kept(tmp_path, monkeypatch,
+                                                                        capsys):
+    """The split is judged on the program's first CL points; when the whole program's
+    regenerated points then fail the executed-path check (RP702), the post is made again
+    with the points as programmed at the planned blend tolerance, with a warning, instead
+    of refusing (QA-11).  The failing check is forced here: certify refuses regenerated
+    points, as it did on freecad_surface_Starlink_suport.nc."""
+    import postproc.budget.post as bp
+    from postproc.errors import Code, ReposError
+
+    real = bp.certify
+    calls = []
+
+    def certify(src, written, settings, *args, **kw):
+        calls.append(settings.regen.points)
+        if settings.regen.points != "original":
+            raise ReposError(Code.TOLERANCE_EXCEEDED, "the executed path may leave the "
+                             "tolerance: bound 0.0133 mm > --tolerance 0.01 mm", file=str(src))
+        return real(src, written, settings, *args, **kw)
+
+    monkeypatch.setattr(bp, "certify", certify)
+    src = tmp_path / "zig.ngc"
+    src.write_text(OWN_G64.replace("G64 P0.5\n", ""))
+    out = tmp_path / "out.ngc"
+    rc = main([str(src), "--dialect", "linuxcnc", "--points", "corner-aware", "-o", str(out),
+               "--no-predict"])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    assert calls == ["corner-aware", "original"], calls
+    assert "on the whole program" in err and "kept the points" in err, err
+    body = [ln for ln in out.read_text().splitlines() if ln.startswith(("G1", "X"))]
+    assert len(body) >= 59                       # every programmed point is there

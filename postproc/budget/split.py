@@ -233,9 +233,22 @@ def choose(items: list, regen, profile, *, tolerance_mm: float, writes_blend: bo
                               f"programmed (raise --tolerance, or --cl-tolerance E for the points alone)",
                       reason=f"corner-aware kept every CL point: no split of --tolerance {t:g} mm "
                              f"bounds the executed path with regenerated points")
-    best = min(rows, key=lambda r: r[2])
+    best = min(rows, key=lambda r: (r[2], r[0] is not None))    # a tie keeps the points
     if best[0] is None:
         return Budget(t, t, best[1], best[2], best[3], tuple(rows), keep_points=True,
                       reason=f"the model predicts the points as programmed fastest at "
                              f"--tolerance {t:g} mm with G64 P{best[1]:g}: corner-aware kept them")
     return Budget(t, best[0], best[1], best[2], best[3], tuple(rows))
+
+
+def points_kept(budget: Budget, why: str) -> Budget:
+    """``budget`` with the CL points kept as programmed (its blend tolerance unchanged):
+    the fallback when the whole program's regenerated points failed the executed-path
+    check although the pilot's passed (``why``: that check's message)."""
+    from dataclasses import replace
+
+    return replace(budget, cl_mm=budget.tolerance_mm, keep_points=True,
+                   warning=f"corner-aware kept the points: on the whole program {why} "
+                           f"(the split was judged on its first {PILOT_POINTS} CL points)",
+                   reason="corner-aware kept every CL point: the regenerated points' executed "
+                          "path left --tolerance on the whole program")
