@@ -96,3 +96,25 @@ def test_degenerate_corner_samples_its_corner_point():
     for alpha in (1e-6, math.pi):
         pts = _arc_samples(v, u, u.copy() if alpha < 1 else -u, 0.01, alpha, 0.001)
         assert np.isfinite(pts).all()
+
+
+@pytest.mark.xfail(strict=True, reason="budget: a bare G64 (or G64 P0) of the program is LinuxCNC's "
+                                       "'no tolerance'; the executed-path bound still claims <= 0.01")
+@pytest.mark.parametrize("own", ["G64", "G64 P0"])
+def test_program_own_g64_without_tolerance_is_in_the_executed_path_bound(own, tmp_path, capsys):
+    """``G64`` alone and ``G64 P0`` mean "best possible speed, no matter how far from the
+    programmed point" (LinuxCNC 2.9's real planner on this zigzag: 0.207 mm off, the same as
+    with P0.5); arcspiral.ngc of the corpus has ``g20 g64``.  The summary must not claim
+    ``executed-path bound ... <= 0.01``."""
+    import re
+
+    src = tmp_path / "own.ngc"
+    src.write_text(OWN_G64.replace("G64 P0.5", own))
+    out = tmp_path / "out.ngc"
+    rc = main([str(src), "--dialect", "linuxcnc", "--points", "corner-aware", "-o", str(out)])
+    err = capsys.readouterr().err
+    if rc == 0:
+        m = re.search(r"executed-path bound ([0-9.]+) mm([^(]*)\(", err)
+        assert m and "<= 0.01" not in m.group(2), err
+    else:
+        assert "RP702" in err

@@ -37,3 +37,30 @@ def test_linuxcnc_named_parameters_do_not_reach_a_fanuc_program(dialect, tmp_pat
         assert "#<" not in text, text
     else:
         assert rc == 1 and not out.exists()
+
+
+#: an inch program of short moves, units set on its first line (as arcspiral.ngc's ``g20``)
+INCH_FIRST = "G20 G90 G17\nG0 X0 Y0 Z0.1\nG1 Z0 F200\n" + "".join(
+    f"G1 X{1.5 * __import__('math').cos(i * 0.03) - 1.5:.5f} "
+    f"Y{__import__('math').sin(i * 0.06):.5f}\n" for i in range(1, 120)) + "G0 Z1\nM2\n"
+
+
+@pytest.mark.parametrize("points", ["iso-chord", "corner-aware"])
+def test_linuxcnc_inch_blend_tolerance_is_never_written_as_p0(points, tmp_path, capsys):
+    """LinuxCNC reads ``G64 P0`` as *no* tolerance (its real planner: 0.207 mm off on a 1 mm
+    zigzag, the same as P0.5).  The blend tolerance of an inch program was quantized to P's
+    3 inch decimals: 0.01 mm = 0.00039 in -> ``G64 P0.`` while the summary said
+    "controller tolerance P 0.01 mm" (arcspiral.ngc), or no split fitted at all (RP702)."""
+    import re
+
+    src = tmp_path / "inch.ngc"
+    src.write_text(INCH_FIRST)
+    out = tmp_path / "out.ngc"
+    rc = main([str(src), "--dialect", "linuxcnc", "--points", points, "-o", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    text = out.read_text()
+    assert text.splitlines()[1].startswith("G20")
+    p_in = float(re.match(r"G64 P([0-9.]+)", text).group(1))
+    p_mm = float(re.search(r"controller tolerance P ([0-9.]+) mm", err).group(1))
+    assert p_in > 0 and abs(p_in * 25.4 - p_mm) <= 0.0002, (text.splitlines()[0], p_mm)

@@ -29,6 +29,9 @@ class LinuxCNC(RS274):
     tcp_on = "M428"               # trt sample configs: switchable kinematics, TCP
     tcp_off = "M429"              # identity kinematics
     machine = "linuxcnc-2.9"
+    # G64 P is a length: with 3 inch decimals 0.01 mm (0.00039 in) became P0., which
+    # LinuxCNC reads as *no* tolerance; 5 decimals (0.000254 mm) as X Y Z
+    decimals_inch = {**RS274.decimals_inch, "P": 5}
     # + G74 left-hand tapping; G76 is lathe threading there, G87 / G88 are unimplemented
     cycles = tuple(c for c in RS274.cycles if c not in ("G87", "G88")) + ("G74",)
     spindle_orient = "M19 R0"      # LinuxCNC orients only with an R angle word
