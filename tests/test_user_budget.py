@@ -118,3 +118,19 @@ def test_program_own_g64_without_tolerance_is_in_the_executed_path_bound(own, tm
         assert m and "<= 0.01" not in m.group(2), err
     else:
         assert "RP702" in err
+
+
+@pytest.mark.xfail(strict=True, reason="budget: the plan's sample predicts 0.0093 mm for E=0.01/P=0.009, "
+                                       "the whole program's bound is 0.0133: RP702 instead of falling "
+                                       "back to its equally fast candidate 'keep points, P 0.009'")
+def test_real_cam_surface_posts_corner_aware_on_linuxcnc_by_default(corpus, tmp_path, capsys):
+    """FreeCAD's 3D-surface program of the corpus, the default corner-aware post: refused
+    (RP702 bound 0.013273 mm > 0.01) although the plan's second candidate (the CL points
+    kept, G64 P0.009: predicted 113.72 s, the same as the first) is within the tolerance
+    (``--points iso-chord`` posts exactly that: bound 0.0093)."""
+    src = corpus / "gcode_cam" / "freecad_surface_Starlink_suport.nc"
+    out = tmp_path / "out.ngc"
+    rc = main([str(src), "--dialect", "linuxcnc", "--points", "corner-aware", "-o", str(out),
+               "--jobs", "1", "--no-predict"])
+    err = capsys.readouterr().err
+    assert rc == 0, err
