@@ -124,6 +124,14 @@ def write_capture(path: str | Path, time_s, setpoint_mm, feedback_mm, axes=("x",
         np.savetxt(fh, data, delimiter=",", fmt="%.9g")
 
 
+def _moving_time_s(t: np.ndarray, sp: np.ndarray) -> float:
+    """Summed length of the sampling intervals in which the set point moves (chord speed
+    above 1e-6 mm/s): n samples are n - 1 intervals, so it never exceeds the total time."""
+    dt = np.diff(t)
+    step = np.linalg.norm(np.diff(sp, axis=0), axis=1)
+    return float(dt[step > 1e-6 * dt].sum())
+
+
 def analyse(cap: Capture) -> dict:
     """Time, set-point speed / acceleration / jerk and tracking-error figures."""
     t, sp = cap.time_s, cap.setpoint_mm
@@ -139,7 +147,7 @@ def analyse(cap: Capture) -> dict:
         "schema": "repost.measured/1", "file": cap.file, "axes": list(cap.axes),
         "samples": int(t.size), "sample_period_s": round(dt, 9),
         "total_time_s": round(float(t[-1] - t[0]), 6),
-        "moving_time_s": round(float(moving.sum() * dt), 6),
+        "moving_time_s": round(_moving_time_s(t, sp[:, lin]), 6) if lin else 0.0,
         "path_length_mm": round(float(np.sum(np.linalg.norm(np.diff(sp[:, lin], axis=0), axis=1))), 6)
         if lin else 0.0,
         "peak_speed_mm_s": round(float(speed.max()), 6),
