@@ -19,7 +19,8 @@ import pytest
 
 from postproc.budget.check import ExecutedBound
 from postproc.budget.distance import feed_segments, max_distance_mm, program_segments
-from postproc.budget.lcnc import G64, blend_reach_mm, executed_deviation_mm, max_reach_mm
+from postproc.budget.lcnc import (G64, blend_reach_mm, executed_bound_mm, executed_deviation_mm,
+                                  max_reach_mm)
 from postproc.parse import read_program, read_text
 from postproc.sim import load_profile, simulate_path
 from postproc.sim.naivecam import merge
@@ -94,6 +95,20 @@ def test_model_executed_deviation_matches_real_planner():
         assert r["exec_dev_mm"] <= m + 0.001, r
         worst = max(worst, abs(r["exec_dev_mm"] - m))
     assert worst <= 0.0015
+
+
+def test_executed_bound_covers_every_calibration_run():
+    """The bound the split and the check use (model + calibrated margin) is never exceeded
+    by the real planner on the family: 0 of 40 runs (with a flat +0.0003 mm, 8 were, by up
+    to 0.0006 mm at the 12-gon's 30 deg corners)."""
+    cache = _family_cache()
+    over = []
+    for r in FAMILY:
+        path, ref = cache[r["program"]]
+        bound = executed_bound_mm(path, PROFILE, G64(r["P_mm"], r["Q_mm"]), ref)
+        if r["exec_dev_mm"] > bound:
+            over.append((r["program"], r["P_mm"], r["Q_mm"], r["exec_dev_mm"], bound))
+    assert not over, over
 
 
 def test_model_time_follows_p_and_q_on_real_planner():
@@ -224,3 +239,15 @@ def test_plan_regenerates_the_chosen_candidate_once(monkeypatch):
                tolerance_mm=0.01, writes_blend=True, fixed_blend_mm=None, p_step_mm=0.001)
     assert calls["regen"] == 1 and calls["bound"] <= 5, calls
     assert (b.cl_mm, b.blend_mm) == (0.01, 0.005) and b.predicted_dev_mm <= 0.01
+
+
+def test_recorded_benchmark_keeps_the_executed_path_within_its_bound():
+    """bench/results/tolerance.json (real planner, ``--tolerance 0.01``): every case's
+    executed deviation is within the bound the post printed and within 0.0105 mm."""
+    rows = json.loads((REPO / "bench" / "results" / "tolerance.json").read_text())
+    assert {r["case"].split()[0] for r in rows} >= {"S-curve", "ellipse", "heart", "bear"}
+    for r in rows:
+        m = re.search(r"executed-path bound ([0-9.]+) mm", " ".join(r["repost"]["summary"]))
+        assert m, r["case"]
+        assert r["repost"]["exec_dev_mm"] <= float(m.group(1)) <= 0.01, r["case"]
+        assert r["repost"]["exec_dev_mm"] <= 0.0105, r["case"]

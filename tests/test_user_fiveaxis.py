@@ -28,8 +28,6 @@ END
 """
 
 
-@pytest.mark.xfail(strict=True, reason="emit/writer.py Writer._run never checks Run.tool_vector "
-                                       "(only _block does): a tilted run is written as plain XYZ")
 @pytest.mark.parametrize("dialect", ["fanuc", "linuxcnc", "rs274"])
 def test_tilted_run_without_kinematics_is_refused_not_flattened(dialect, tmp_path, capsys):
     src = tmp_path / "five.apt"
@@ -47,6 +45,18 @@ def test_tilted_run_with_kinematics_gets_rotary_words(tmp_path, capsys):
     src.write_text(TILTED_RUN)
     out = tmp_path / "five.nc"
     assert main([str(src), "--dialect", "fanuc", "--machine", "gnc62-kmc400u", "-o", str(out)]) == 0
+    assert "A45." in out.read_text()
+
+
+@pytest.mark.parametrize("points", ["original", "iso-chord"])
+def test_dialect_default_machine_carries_kinematics_for_any_points(points, tmp_path, capsys):
+    """``--dialect gnc62`` alone: its default machine (gnc62-kmc400u, xyzac-trt) posts the
+    tilted run through kinematics whatever ``--points`` (RP501 with ``original`` before)."""
+    src = tmp_path / "five.apt"
+    src.write_text(TILTED_RUN)
+    out = tmp_path / "five.nc"
+    rc = main([str(src), "--dialect", "gnc62", "--points", points, "-o", str(out)])
+    assert rc == 0, capsys.readouterr().err
     assert "A45." in out.read_text()
 
 
