@@ -64,3 +64,11 @@ def test_linuxcnc_inch_blend_tolerance_is_never_written_as_p0(points, tmp_path, 
     p_in = float(re.match(r"G64 P([0-9.]+)", text).group(1))
     p_mm = float(re.search(r"controller tolerance P ([0-9.]+) mm", err).group(1))
     assert p_in > 0 and abs(p_in * 25.4 - p_mm) <= 0.0002, (text.splitlines()[0], p_mm)
+
+
+def test_dialects_show_unknown_name_is_a_usage_error(capsys):
+    """``repost dialects --show heidenhain`` said ``<input>:0:0: RP505`` and exit 1; the post
+    command's unknown dialect is a usage error (exit 2) with the list (docs/cli.md)."""
+    assert main(["dialects", "--show", "heidenhain"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown dialect 'heidenhain'" in err and "linuxcnc" in err and "<input>" not in err

@@ -31,7 +31,7 @@ def _toml(v) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from ..dialects import available, get_dialect
-    from ..errors import ReposError
+    from ..errors import Code, ReposError
 
     try:
         if args.show:
@@ -57,6 +57,10 @@ def run(args: argparse.Namespace) -> int:
         for w in caught:
             print(f"repost: warning: {w.message}", file=sys.stderr)
     except ReposError as err:
+        if err.code == Code.UNKNOWN_DIALECT:       # a usage error, as for the post command
+            print(f"repost dialects: error: {err.message}" + (f" ({err.hint})" if err.hint else ""),
+                  file=sys.stderr)
+            return 2
         print(err.format(), file=sys.stderr)
         return 1
     return 0
