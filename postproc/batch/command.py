@@ -119,6 +119,10 @@ def run_batch_command(inputs: list[str], outdir: str | None, settings: Any, args
     if report and os.path.splitext(report)[1].lower() not in (".json", ".html", ".htm"):
         print(f"repost: error: --report {report}: use a .json or .html file name", file=err)
         return EXIT_USAGE
+    folder = os.path.dirname(os.path.abspath(report)) if report else ""
+    if report and not os.path.isdir(folder):     # found before the batch, not after it
+        print(f"repost: error: --report {report}: folder {folder} does not exist", file=err)
+        return EXIT_USAGE
     quiet, verbose = bool(_g(args, "quiet")), bool(_g(args, "verbose"))
     gexts = normalize_exts(_g(args, "gcode_ext") or GCODE_EXTS)
     cexts = normalize_exts(_g(args, "cl_ext") or CL_EXTS)
