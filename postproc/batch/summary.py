@@ -52,7 +52,13 @@ def _row(name: str, s: dict, saving, status: str) -> list[str]:
             _num(s.get("runs_refit"), ","), _num(s.get("points_in"), ","),
             _num(s.get("points_out"), ","), _num(s.get("max_deviation_mm"), ".4f"),
             _num(s.get("time_before_s"), ".2f"), _num(s.get("time_after_s"), ".2f"),
-            "-" if saving is None else f"{saving * 100:.1f}%", status]
+            "-" if saving is None else _percent(saving), status]
+
+
+def _percent(fraction: float) -> str:
+    """``12.3%``; a saving that rounds to zero is ``0.0%``, never ``-0.0%``."""
+    v = round(fraction * 100, 1)
+    return f"{v + 0.0 if v else 0.0:.1f}%"
 
 
 def format_table(outcomes: Iterable[FileOutcome], *, elapsed_s: float | None = None,
