@@ -23,3 +23,33 @@ def test_moving_time_is_the_intervals_that_move_never_above_the_total(rows, movi
     m = json.loads(capsys.readouterr().out)
     assert m["moving_time_s"] <= m["total_time_s"]
     assert m["moving_time_s"] == pytest.approx(moving_s, abs=1e-9)
+
+
+
+def test_plot_title_fits_the_figure(tmp_path, monkeypatch):
+    """``repost compare A B --plot`` with CAM file names: "repost compare: A = camotics_example_
+    bear_3d_raster.nc vs B = ... on linuxcnc-2.9" ran off the right edge of the PNG."""
+    pytest.importorskip("matplotlib")
+    import shutil
+    from pathlib import Path
+
+    import postproc.sim.plot as plot
+    from postproc.cli import main
+
+    sample = Path(__file__).resolve().parents[1] / "samples" / "s_lower_baseline_isochord_F15000.nc"
+    a = tmp_path / "camotics_example_bear_3d_raster_finishing_pass.nc"
+    b = tmp_path / "camotics_example_bear_3d_raster_finishing_pass.linuxcnc.corner-aware.out"
+    shutil.copy(sample, a)
+    shutil.copy(sample, b)
+    seen = []
+    real_save = plot.save
+
+    def spy(fig, out):
+        fig.canvas.draw()
+        seen.append((fig._suptitle.get_window_extent(), fig.bbox.width))
+        return real_save(fig, out)
+
+    monkeypatch.setattr(plot, "save", spy)
+    assert main(["compare", str(a), str(b), "--plot", str(tmp_path / "c.png")]) == 0
+    (box, width), = seen
+    assert box.x0 >= 0 and box.x1 <= width, (box, width)

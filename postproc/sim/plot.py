@@ -160,6 +160,15 @@ def _layout(n_path_rows: int, n_signal_rows: int, n_cols: int, h_path: float = 3
     return fig, outer
 
 
+def _suptitle(fig, text: str, fontsize: float = 12.0):
+    """The figure title, wrapped to the figure's width (long file names ran off the right
+    edge): about 0.55 em per character of DejaVu Sans."""
+    import textwrap
+
+    width = max(20, int(fig.get_figwidth() * 72.0 / (0.55 * fontsize)))
+    return fig.suptitle(textwrap.fill(text, width, break_long_words=True), fontsize=fontsize)
+
+
 def _check_x(x: str) -> str:
     if x not in X_MODES:
         raise ReposError(Code.INVALID_SETTINGS_VALUE, f"--x {x}: use time or length", file="<--x>")
@@ -188,7 +197,7 @@ def plot_analysis(sim, traj, out, *, title: str = "", file: str | None = None,
     fig.colorbar(lc, ax=fig.axes[len(views) - 1], label="path speed (mm/s)", shrink=0.8)
     rows = outer[1].subgridspec(n_sig, 1)
     _signal_rows(fig, rows, runs, x, compare=False)
-    fig.suptitle(title or f"repost analyze: {_name(file)} on {sim.profile.name}")
+    _suptitle(fig, title or f"repost analyze: {_name(file)} on {sim.profile.name}")
     return save(fig, out)
 
 
@@ -227,7 +236,7 @@ def plot_compare(sims, trajs, labels, out, *, title: str = "", files=(None, None
             fig.colorbar(sc, ax=ax, label="s saved per stretch\n(green: B faster)", shrink=0.9)
     rows = outer[1].subgridspec(8 if servo else 7, 1)
     _signal_rows(fig, rows, runs, x, compare=True)
-    fig.suptitle(title or f"repost compare: {' vs '.join(names)} on {sims[0].profile.name}")
+    _suptitle(fig, title or f"repost compare: {' vs '.join(names)} on {sims[0].profile.name}")
     return save(fig, out)
 
 
@@ -269,5 +278,5 @@ def plot_measured(caps, out, *, magnify: float | None = None, title: str = "") -
         col[3].set_xlabel("frequency (Hz)")
         col[3].set_ylabel("feedback amplitude (mm)")
         col[3].legend(fontsize=6)
-    fig.suptitle(title or "repost measured")
+    _suptitle(fig, title or "repost measured")
     return save(fig, out)
