@@ -72,3 +72,27 @@ def test_dialects_show_unknown_name_is_a_usage_error(capsys):
     assert main(["dialects", "--show", "heidenhain"]) == 2
     err = capsys.readouterr().err
     assert "unknown dialect 'heidenhain'" in err and "linuxcnc" in err and "<input>" not in err
+
+
+#: a row of three holes 5 mm apart, the RS274NGC way (LinuxCNC docs, G81 example with L)
+INCREMENTAL_ROW = """\
+G21 G90 G17
+G0 X0 Y0 Z5
+G91 G81 X5 Y0 Z-2 R-4 L3 F100
+G80 G90
+G0 Z10
+M2
+"""
+
+
+@pytest.mark.xfail(strict=True, reason="emit/motion.py:294 refuses every incremental cycle with L/K repeats "
+                                       "(RP501), although the reader models it (docs/input.md: XY times L)")
+@pytest.mark.parametrize("dialect", ["linuxcnc", "fanuc"])
+def test_incremental_canned_cycle_with_repeats_is_posted(dialect, tmp_path, capsys):
+    """``G91 G81 X5 Y0 Z-2 R-4 L3``: three holes at X5, X10, X15, read by repost (docs/input.md)
+    and run by LinuxCNC and Fanuc (K3), but no dialect would write it."""
+    src = tmp_path / "row.ngc"
+    src.write_text(INCREMENTAL_ROW)
+    out = tmp_path / "out.nc"
+    rc = main([str(src), "--dialect", dialect, "-o", str(out)])
+    assert rc == 0, capsys.readouterr().err
