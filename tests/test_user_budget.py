@@ -164,3 +164,33 @@ def test_whole_program_failing_the_check_falls_back_to_the_points_kept(tmp_path,
     assert "on the whole program" in err and "kept the points" in err, err
     body = [ln for ln in out.read_text().splitlines() if ln.startswith(("G1", "X"))]
     assert len(body) >= 59                       # every programmed point is there
+
+
+#: a helical bore of one and a half turns (LinuxCNC ``P2``; mix.ngc of the QA run): Fanuc
+#: writes one helix block per turn, the intermediate Z rounded (-2.3333)
+HELIX = """\
+G21 G90 G17
+G0 X10 Y10 Z5
+G1 Z-1 F300
+G2 X0 Y10 I-5 J0 Z-3 P2
+G1 X0.3 Y10.7
+G1 X0.9 Y11.1
+G1 X1.7 Y11.3
+G0 Z5
+M2
+"""
+
+
+
+def test_fanuc_corner_aware_with_a_multi_turn_helix_is_not_refused_for_rounding(tmp_path, capsys):
+    """``--dialect fanuc --points corner-aware`` keeps every point ("the controller's own corner
+    tolerance 0.01 mm takes all of --tolerance"), yet fails RP702 bound 0.0101 > 0.01: the excess
+    is the rounding of the helix split per turn, which ``--points original`` writes too."""
+    src = tmp_path / "h.ngc"
+    src.write_text(HELIX)
+    out = tmp_path / "out.nc"
+    assert main([str(src), "--dialect", "fanuc", "-o", str(tmp_path / "orig.nc")]) == 0
+    capsys.readouterr()
+    rc = main([str(src), "--dialect", "fanuc", "--points", "corner-aware", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert "RP702" not in err and rc == 0, err

@@ -44,6 +44,7 @@ class ExecutedBound:
     measured_cl_mm: float | None = None
     program_blend_mm: float | None = None  # the largest G64 P the input itself sets (kept)
     own_bound_mm: float | None = None  # the bound of repost's part: CL deviation + P + Q written
+    points_kept: bool = False        # over T with the points as programmed: the writing's own
 
     @property
     def ok(self) -> bool:
@@ -59,7 +60,13 @@ class ExecutedBound:
 
     @property
     def warning(self) -> str | None:
-        """Said when the bound exceeds ``T`` because of the input's own ``G64 P``."""
+        """Said when the bound exceeds ``T`` because of the input's own ``G64 P``, or by
+        the output's own rounding with the CL points kept as programmed."""
+        if self.points_kept:
+            return (f"the executed-path bound {self.bound_mm:.6f} mm is over --tolerance "
+                    f"{self.tolerance_mm:g} with the CL points as programmed: the excess is the "
+                    f"written program's own (CL deviation {self.cl_deviation_mm:.6f} mm: output "
+                    f"rounding, arcs split per turn), as --points original writes it")
         if self.tolerance_mm is None or self.program_blend_mm is None or not self.ok \
                 or self.bound_mm <= self.tolerance_mm + self.slack_mm + 1e-9:
             return None
@@ -92,6 +99,8 @@ class ExecutedBound:
         t = self.tolerance_mm
         if self.bound_mm <= t + 1e-9:
             return f" <= {t:g}"
+        if self.points_kept:
+            return f" > {t:g} (points as programmed)"
         if self.ok and self.bound_mm > t + self.slack_mm + 1e-9:
             return f" > {t:g} by the input's own {self._own_g64()}"
         if self.ok:

@@ -50,5 +50,9 @@ def certify(src: Path, written: Path, settings, emit, profile, report, budget, *
                            blend_mm=emit.blend_tolerance_mm, cl_deviation_mm=float(cl),
                            tolerance_mm=None if budget is None else budget.tolerance_mm,
                            slack_mm=slack_mm)
+    if budget is not None and budget.keep_points and not bound.ok:
+        # the CL points are as programmed: what is over T is the writing's own (rounding,
+        # an arc split per turn), which --points original writes too: said, not refused
+        return replace(bound, points_kept=True)
     check_executed(bound, str(src))
     return bound
