@@ -19,8 +19,6 @@ M2
 """
 
 
-@pytest.mark.xfail(strict=True, reason="emit: param events are copied as written (docs/dialects.md), "
-                                       "so LinuxCNC '#<name> = v' reaches a Fanuc program")
 @pytest.mark.parametrize("dialect", ["fanuc", "gnc62"])
 def test_linuxcnc_named_parameters_do_not_reach_a_fanuc_program(dialect, tmp_path, capsys):
     """Fanuc custom macro B has numbered variables only: ``#<xscale> = 2.0`` is an alarm on
@@ -35,6 +33,7 @@ def test_linuxcnc_named_parameters_do_not_reach_a_fanuc_program(dialect, tmp_pat
         text = out.read_text()
         assert "X10." in text and "F300." in text
         assert "#<" not in text, text
+        assert "(xscale = 2.0)" in text                 # kept, as a comment
     else:
         assert rc == 1 and not out.exists()
 

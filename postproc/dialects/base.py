@@ -112,6 +112,10 @@ class Dialect:
     dwell_p_unit: str = attribute(
         "s", "unit of P in G4 and canned cycles, read and written: s or ms", choices=P_UNITS)
     dwell_x: bool = attribute(False, "read G4 X<seconds> as a dwell (Fanuc)")
+    named_parameters: bool = attribute(
+        True, "the control has named parameters (#<name> = v, RS274NGC); where it has not "
+        "(Fanuc macro B: numbered only) an input's assignments, already evaluated into the "
+        "words, are written as comments")
     modal_offsets: bool = attribute(
         False, "H and D are modal: G43 / G41 without the word keep the last one (Fanuc); "
         "else the tool in the spindle (RS274NGC)")

@@ -37,6 +37,7 @@ class Fanuc(RS274):
                      "R": 4, "Q": 4}
     dwell = "P"
     dwell_p_unit = "ms"
+    named_parameters = False
     dwell_x = True
     modal_offsets = True
     cycle_words_scope = "group"

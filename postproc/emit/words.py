@@ -148,6 +148,11 @@ def event_words(e: Event, dialect: "Dialect", *, units: str, smoothing_injected:
     if k == "cycle_off":
         return [("G", code(dialect, "G80"))]
     if k == "param":
+        if not dialect.named_parameters and (e.text or "").lstrip().startswith("#<"):
+            # evaluated into the words already; '#<name>' would alarm the control
+            warn("named parameters written as comments (their values are in the words)")
+            text = (e.text or "").replace("#<", "").replace(">", "")
+            return [(COMMENT, comment_word(text, dialect))]
         return [("#", e.text)]
     if k == "gcode":
         return [("G", e.text or e.code)]

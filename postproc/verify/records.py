@@ -74,10 +74,13 @@ def event_key(e, ignore_kinds: frozenset, ignore_codes: frozenset):
         return None
     if k == "opaque" and e.code.upper() != "INSERT":
         k = "comment"
-    if k in ("comment", "opaque"):
+    named = k == "param" and str(e.text or "").lstrip().startswith("#<")
+    if k in ("comment", "opaque") or named:
         if "comment" in ignore_kinds:
             return None
-        t = _norm_text(e.text)
+        # a named-parameter assignment (evaluated into the words) is compared as the
+        # comment a dialect without named parameters writes for it (emit.words)
+        t = _norm_text(str(e.text).replace("#<", "").replace(">", "") if named else e.text)
         return ("comment", t) if t else None
     if k in ("gcode", "mcode", "param"):
         t = " ".join(str(e.text or e.code).upper().split())
