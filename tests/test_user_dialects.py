@@ -84,8 +84,6 @@ M2
 """
 
 
-@pytest.mark.xfail(strict=True, reason="emit/motion.py:294 refuses every incremental cycle with L/K repeats "
-                                       "(RP501), although the reader models it (docs/input.md: XY times L)")
 @pytest.mark.parametrize("dialect", ["linuxcnc", "fanuc"])
 def test_incremental_canned_cycle_with_repeats_is_posted(dialect, tmp_path, capsys):
     """``G91 G81 X5 Y0 Z-2 R-4 L3``: three holes at X5, X10, X15, read by repost (docs/input.md)

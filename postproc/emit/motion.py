@@ -250,6 +250,26 @@ class MotionWords:
             words.append(("P", f"P{turns}"))
         return words + self._rotary(b) + self._feed(b)
 
+    def _repeat_axes(self, target, reps: int, where) -> list[tuple[str, str]]:
+        """X Y of an incremental cycle repeated ``reps`` times (G91 ... L / K): the step
+        between holes, ``(target - position) / reps`` on the output grid; the tool ends at
+        the last hole, ``position + reps * step`` (as RS274NGC and Fanuc run it)."""
+        words = []
+        for j in (0, 1):
+            if math.isnan(target[j]):
+                continue
+            a = "XYZ"[j]
+            if self.pos_q[j] is None:
+                raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                                 f"incremental {a} move from an unknown position", **where)
+            dec = self.axis_dec[j]                  # positions in output steps (integers)
+            step = round((quantize_one(target[j] / self.scale, dec) - self.pos_q[j]) / reps)
+            if step != 0 or not words and j == 1:
+                words.append((a, a + format_scaled(step, self.fmt[a])))
+            self.pos_q[j] += reps * step
+            self.pos_mm[j] = self.pos_q[j] / 10.0 ** dec * self.scale
+        return words
+
     def _cycle_words(self, b: Block, absolute: bool, where) -> list[tuple[str, str]]:
         cyc = b.cycle
         if cyc is None:
@@ -290,10 +310,12 @@ class MotionWords:
                     words.append((addr, self._num(addr, val, length=False)))
             self.cycle_key = key
             self.motion = c
-        if not absolute and any(a == "L" and v != 1 for a, v in params):
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "incremental canned cycle with L repeats", **where)
+        reps = next((int(round(v)) for a, v in params if a == "L"), 1)
         tgt = b.target
-        words += self._axes((tgt[0], tgt[1], math.nan), absolute, where, force=False)
+        if not absolute and reps > 1:
+            words += self._repeat_axes(tgt, reps, where)
+        else:
+            words += self._axes((tgt[0], tgt[1], math.nan), absolute, where, force=False)
         # after the cycle the tool is at the return plane: Z known to the model
         if not math.isnan(tgt[2]):
             self.pos_mm[2] = float(tgt[2])
