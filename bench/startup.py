@@ -2,7 +2,7 @@
 
     python bench/startup.py [-n 21] [--baseline DIR]
 
-Each figure is the median wall time of ``n`` fresh interpreters running
+Each figure is the median (and the minimum) wall time of ``n`` fresh interpreters running
 ``postproc.cli.main([...])`` (what the ``repost`` console script runs), the
 tree under test first on ``sys.path``.  ``--baseline DIR`` times a second
 checkout (e.g. ``git archive main | tar -x -C DIR``) in the same run,
@@ -35,8 +35,8 @@ def _once(tree: str, argv: list[str]) -> float:
     return time.perf_counter() - t0
 
 
-def measure(trees: dict[str, str], n: int) -> dict[tuple[str, str], float]:
-    """Median seconds per (tree label, case), runs interleaved across trees."""
+def measure(trees: dict[str, str], n: int) -> dict[tuple[str, str], list[float]]:
+    """Seconds of each run per (tree label, case), runs interleaved across trees."""
     times: dict[tuple[str, str], list[float]] = {}
     for label, tree in trees.items():           # warm the file cache and .pyc files
         for _, argv in CASES:
@@ -45,7 +45,7 @@ def measure(trees: dict[str, str], n: int) -> dict[tuple[str, str], float]:
         for case, argv in CASES:
             for label, tree in trees.items():
                 times.setdefault((label, case), []).append(_once(tree, argv))
-    return {k: statistics.median(v) for k, v in times.items()}
+    return times
 
 
 def main() -> int:
@@ -56,13 +56,17 @@ def main() -> int:
     trees = {"this": ROOT}
     if args.baseline:
         trees["baseline"] = os.path.abspath(args.baseline)
-    med = measure(trees, args.n)
-    print(f"median of {args.n} runs, {sys.executable}")
+    times = measure(trees, args.n)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    low = {k: min(v) for k, v in times.items()}
+    print(f"median (min) of {args.n} runs, {sys.executable}")
     for case, _ in CASES:
-        row = f"{case:<20} this {med[('this', case)] * 1e3:7.1f} ms"
+        this = ("this", case)
+        row = f"{case:<20} this {med[this] * 1e3:7.1f} ({low[this] * 1e3:6.1f}) ms"
         if args.baseline:
-            base = med[("baseline", case)]
-            row += f"   baseline {base * 1e3:7.1f} ms   ratio {med[('this', case)] / base:.3f}"
+            base = ("baseline", case)
+            row += (f"   baseline {med[base] * 1e3:7.1f} ({low[base] * 1e3:6.1f}) ms"
+                    f"   ratio {med[this] / med[base]:.3f} ({low[this] / low[base]:.3f})")
         print(row)
     return 0
 
