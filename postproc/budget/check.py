@@ -8,8 +8,8 @@ planner:
 * LinuxCNC (``planner = "linuxcnc"``, a dialect writing ``G64 P``): the posted
   program is read back, merged with ``Q`` (= P) and blended with the model's
   tangent arcs (:mod:`postproc.budget.lcnc`); the bound is the largest distance
-  of that executed path from the input plus the calibrated
-  :data:`~postproc.budget.split.TRACE_MARGIN_MM`, and never more than the
+  of that executed path from the input plus the calibrated margin
+  (:func:`~postproc.budget.lcnc.executed_bound_mm`), and never more than the
   additive ``CL deviation + P + Q``.
 * A profile whose transition rounds corners (``arc``, ``line``, ``spline``):
   the same with the profile's blend rule and no merge.
@@ -38,10 +38,34 @@ class ExecutedBound:
     rule: str                        # "linuxcnc model" | "additive"
     tolerance_mm: float | None = None
     slack_mm: float = 0.0            # the output resolution (rounding of any posted point)
+    #: the symmetric distance of the posted path from the input, measured on samples every
+    #: 0.05 mm where the certified ``cl_deviation_mm`` (refined by the verifier only until it
+    #: is below its limit, E + fit + rounding) is above the executed-path bound
+    measured_cl_mm: float | None = None
+    program_blend_mm: float | None = None  # the largest G64 P the input itself sets (kept)
+    own_bound_mm: float | None = None  # the bound of repost's part: CL deviation + P + Q written
 
     @property
     def ok(self) -> bool:
-        return self.tolerance_mm is None or self.bound_mm <= self.tolerance_mm + self.slack_mm + 1e-9
+        """Within ``T + slack``; where the input's own ``G64 P`` already exceeds ``T``
+        (the programmer's choice, kept as written) only repost's part is held to ``T``."""
+        if self.tolerance_mm is None:
+            return True
+        limit = self.tolerance_mm + self.slack_mm + 1e-9
+        if self.bound_mm <= limit:
+            return True
+        return (self.program_blend_mm is not None and self.program_blend_mm > self.tolerance_mm
+                and self.own_bound_mm is not None and self.own_bound_mm <= limit)
+
+    @property
+    def warning(self) -> str | None:
+        """Said when the bound exceeds ``T`` because of the input's own ``G64 P``."""
+        if self.tolerance_mm is None or self.program_blend_mm is None or not self.ok \
+                or self.bound_mm <= self.tolerance_mm + self.slack_mm + 1e-9:
+            return None
+        return (f"the input sets its own G64 P{self.program_blend_mm:g} (kept as written): the "
+                f"executed path may leave the input by {self.bound_mm:.4f} mm there, above "
+                f"--tolerance {self.tolerance_mm:g}; repost's own part stays within it")
 
     def summary(self) -> str:
         if self.blend_mm is None:
@@ -50,7 +74,9 @@ class ExecutedBound:
             ctl = f"controller tolerance P {self.blend_mm:g} mm"
             if self.naivecam_mm is not None:
                 ctl += f" (Q {self.naivecam_mm:g})"
-        return (f"CL deviation {self.cl_deviation_mm:.6f} mm, {ctl}, executed-path bound "
+        own = ("" if self.measured_cl_mm is None else
+               f" (certified bound; measured {self.measured_cl_mm:.6f} mm)")
+        return (f"CL deviation {self.cl_deviation_mm:.6f} mm{own}, {ctl}, executed-path bound "
                 f"{self.bound_mm:.6f} mm{self._limit()} ({self.rule})")
 
     def _limit(self) -> str:
@@ -62,6 +88,8 @@ class ExecutedBound:
         t = self.tolerance_mm
         if self.bound_mm <= t + 1e-9:
             return f" <= {t:g}"
+        if self.ok and self.bound_mm > t + self.slack_mm + 1e-9:
+            return f" > {t:g} by the input's own G64 P{self.program_blend_mm:g}"
         if self.ok:
             return f" <= {t:g} + {self.slack_mm:.6f} output rounding"
         return f" > {t:g}"
@@ -76,8 +104,7 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
     from ..parse.settings import ReadSettings
     from ..sim.path import from_items
     from .distance import feed_segments
-    from .lcnc import G64, executed_deviation_mm
-    from .split import TRACE_MARGIN_MM
+    from .lcnc import G64, executed_bound_mm
 
     from .split import model_bounds
 
@@ -92,13 +119,57 @@ def executed_bound(input_path: Path, output_path: Path, *, read_settings, profil
     additive = cl_deviation_mm + p + (q or 0.0)
     if not model_bounds(profile):
         return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm)
-    ref = feed_segments(from_items(read_program(input_path, read_settings).items))
+    inp = from_items(read_program(input_path, read_settings).items)
+    own_part = additive                 # repost's own part: CL deviation + P + Q written
+    prog = _program_blend_mm(inp)
+    if prog is not None:
+        additive = cl_deviation_mm + max(p, prog) + (max(q, prog) if q is not None else 0.0)
+    ref = feed_segments(inp)
     out = from_items(read_program(output_path, ReadSettings()).items)
-    model = executed_deviation_mm(out, replace(profile, corner_tolerance_mm=p), g, ref) + TRACE_MARGIN_MM
+    model = executed_bound_mm(out, replace(profile, corner_tolerance_mm=p), g, ref)
     rule = "linuxcnc model" if lcnc else f"{profile.transition} model"
+    bound = min(model, additive)
+    # the certified CL figure above the executed bound asks why: measure it (not otherwise,
+    # it costs about as much as the model's path)
+    measured = measured_cl_mm(feed_segments(out), ref) if cl_deviation_mm > bound else None
     if model < additive:
-        return ExecutedBound(cl_deviation_mm, blend_mm, q, model, rule, tolerance_mm, slack_mm)
-    return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm)
+        return ExecutedBound(cl_deviation_mm, blend_mm, q, model, rule, tolerance_mm, slack_mm,
+                             measured, program_blend_mm=prog, own_bound_mm=own_part)
+    return ExecutedBound(cl_deviation_mm, blend_mm, q, additive, "additive", tolerance_mm, slack_mm,
+                         measured, program_blend_mm=prog, own_bound_mm=own_part)
+
+
+def measured_cl_mm(out, reference, *, step_mm: float = 0.05) -> float:
+    """The symmetric distance of two feed paths, ``(a, b)`` segments each, on samples every
+    ``step_mm`` (vertices included): what the verifier's certified bound bounds."""
+    return max(_sampled_distance_mm(out, reference, step_mm), _sampled_distance_mm(reference, out, step_mm))
+
+
+def _sampled_distance_mm(segments, reference, step_mm: float) -> float:
+    """Largest distance of ``segments`` sampled every ``step_mm`` from ``reference``."""
+    import numpy as np
+
+    from .distance import max_distance_mm
+
+    a, b = segments
+    if a.shape[0] == 0:
+        return 0.0
+    n = np.maximum(1, np.ceil(np.linalg.norm(b - a, axis=1) / step_mm).astype(np.int64))
+    seg = np.repeat(np.arange(a.shape[0]), n)
+    t = (np.arange(seg.shape[0]) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+    pts = np.vstack([a[seg] + t[:, None] * (b - a)[seg], b[-1:]])
+    return max_distance_mm(pts, *reference)
+
+
+def _program_blend_mm(path) -> float | None:
+    """The largest ``G64 P`` the program itself sets over its feed moves (None: none)."""
+    import numpy as np
+
+    from ..sim.path import RAPID
+
+    tol = path.tolerance_mm[path.kind != RAPID] if len(path) else path.tolerance_mm
+    tol = tol[~np.isnan(tol)]
+    return float(tol.max()) if tol.size else None
 
 
 def check_executed(bound: ExecutedBound, file: str) -> None:

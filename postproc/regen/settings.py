@@ -8,9 +8,14 @@ from ..errors import Code
 from ..settings import check, declared, setting, show
 
 POINTS_MODES = ("original", "iso-chord", "corner-aware")
-#: corner-aware objectives (postproc.regen.corner / postproc.regen.optimal); "auto" = measured best
-OBJECTIVES = ("auto", "paper", "angle-cap", "corner-speed", "optimal")
 JUDGE_MODES = ("context", "alone")
+
+
+def _objective_names() -> tuple[str, ...]:
+    """What ``--objective`` accepts: the ``repost.objectives.v1`` registry's names."""
+    from .objectives import objective_names
+
+    return objective_names()
 
 
 @dataclass(frozen=True)
@@ -35,8 +40,9 @@ class RegenSettings:
     corner_angle_deg: float | None = setting(
         None, "corner detection angle (default: the regeneration stage's)",
         flag="--corner-angle", metavar="DEG", gt=0, le=180)
+    #: a ``repost.objectives.v1`` name (postproc.regen.objectives); auto = the measured best
     objective: str = setting("auto", "corner-aware objective; auto = the measured best",
-                             flag="--objective")
+                             flag="--objective", choices=_objective_names)
     weight: float = setting(0.5, "objective weight w of the reconstructed paper objective",
                             flag="--weight", ge=0.0, le=1.0)
     max_segment_mm: float | None = setting(None, "longest regenerated segment",
@@ -76,9 +82,9 @@ class RegenSettings:
                 raise ReposError(Code.INVALID_REGEN_SETTINGS, f"{what} {show(value)}: {exc}",
                                  hint="use " + "|".join(s.allowed()) if s.choices else None
                                  ) from None
-        if self.objective not in OBJECTIVES:
-            raise ReposError(Code.INVALID_REGEN_SETTINGS, f"unknown --objective {self.objective!r}",
-                             hint="use " + "|".join(OBJECTIVES))
+        from .objectives import get_objective
+
+        get_objective(self.objective)       # RP403 for a plugin that fails to load
         if self.fit_tolerance_mm >= self.tolerance_mm:
             raise ReposError(Code.INVALID_REGEN_SETTINGS,
                              f"--fit-tolerance {self.fit_tolerance_mm} must be below "

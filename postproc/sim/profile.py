@@ -15,7 +15,13 @@ from dataclasses import dataclass, fields, replace
 
 from ..settings import SettingError, check, check_table, declared, setting
 
-TRANSITIONS = ("direct", "line", "arc", "spline")
+
+def transition_names() -> tuple[str, ...]:
+    """What ``transition`` accepts: the registered corner models (``repost.corner_models.v1``)."""
+    from .corner_models import model_names
+
+    return model_names()
+
 KINEMATICS_XYZ = "xyz"                         # no rotary axes (the default)
 
 
@@ -85,7 +91,7 @@ class MachineProfile:
     max_jerk_mm_s3: float = setting(20000.0, "tangential jerk limit (S-curve)", gt=0.0, le=1e9)
     corner_accel_mm_s2: float = setting(1000.0, "A of the corner (normal) acceleration limit",
                                         gt=0.0, le=1e6)
-    transition: str = setting("arc", "corner transition model", choices=TRANSITIONS)
+    transition: str = setting("arc", "corner transition model", choices=transition_names)
     corner_tolerance_mm: float = setting(0.01, "eps: allowed corner-blend deviation",
                                          ge=0.0, le=10.0)
     lookahead_blocks: int = setting(100, "planner window", ge=1, le=1_000_000)
@@ -139,6 +145,40 @@ class MachineProfile:
         return self.servo_kv_1_s is not None
 
 
+#: key -> (kind, minimum, maximum, min_inclusive); kind: float|int|str|bool|axes|optfloat
+FIELD_RULES: dict[str, tuple] = {
+    "name": ("str",), "description": ("str",), "assumptions": ("str",),
+    "interpolation_period_s": ("float", 1e-5, 0.1, False),
+    "max_feed_mm_min": ("float", 0.0, 1e6, False),
+    "rapid_feed_mm_min": ("float", 0.0, 1e6, False),
+    "max_accel_mm_s2": ("float", 0.0, 1e6, False),
+    "max_jerk_mm_s3": ("float", 0.0, 1e9, False),
+    "corner_accel_mm_s2": ("float", 0.0, 1e6, False),
+    "transition": ("choice", transition_names),
+    "corner_tolerance_mm": ("float", 0.0, 10.0, True),
+    "lookahead_blocks": ("int", 1, 1_000_000, True),
+    "min_block_time_s": ("float", 0.0, 1.0, True),
+    "blend_fraction": ("float", 0.0, 0.5, False),
+    "blend_accel_fraction": ("float", 0.0, 1.0, False),
+    "axis_max_accel_mm_s2": ("axes", 0.0, 1e6, False),
+    "servo_kv_1_s": ("optfloat", 0.0, 1e4, False),
+    "servo_feedforward": ("float", 0.0, 1.0, True),
+    "velocity_profile": ("choice", VELOCITY_PROFILES),
+    "planner": ("choice", PLANNERS),
+    "arc_normal_accel_fraction": ("float", 0.0, 1.0, False),
+    "kink_ratio": ("float", 0.0, 1.0, True),
+    "stop_overhead_s": ("float", 0.0, 10.0, True),
+    "lookahead_counts_blends": ("bool",),
+    "min_corner_angle_deg": ("float", 0.0, 10.0, True),
+    "blend_overhead_s": ("float", 0.0, 1.0, True),
+    "blend_overhead_exponent": ("float", 0.0, 10.0, True),
+    "naivecam": ("bool",),
+    "kink_half_accel": ("bool",),
+    "kinematics": ("table",),
+}
+
+from ..settings import SettingError, check, check_table, declared, setting
+
 FIELD_NAMES = tuple(f.name for f in fields(MachineProfile))
 
 
@@ -147,6 +187,7 @@ def check_value(key: str, value, cls: type = MachineProfile):
     KinematicsProfile), by its declaration; ``ValueError`` saying why not.  Strings
     may spell numbers and booleans (``--machine-set`` values)."""
     return check(declared(cls)[key], value, text=True)
+
 
 
 def check_kinematics(value, base: KinematicsProfile = KinematicsProfile()) -> KinematicsProfile:
