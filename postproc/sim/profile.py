@@ -3,10 +3,11 @@
 A profile is a frozen dataclass loaded from TOML (built-in names live in
 ``postproc/sim/profiles/*.toml``; ``--machine FILE`` loads any file) with
 ``--machine-set key=value`` overrides (:func:`postproc.sim.profiles.load_profile`).
-Units are in the key names.  Each key is declared once, with its range or choices, by :func:`postproc.settings.setting`
-on its field; :func:`check_value` checks a value by that declaration (RP602 on an
-impossible value, added by the loaders) and ``postproc.config`` checks the
-``[machine]`` table of a settings file by the same declarations.
+Units are in the key names.  Each key is declared once on its field, with its
+range or choices (:func:`postproc.settings.setting`); :func:`check_value` checks
+a value by that declaration (RP602 on an impossible value, added by the
+loaders) and ``postproc.config`` checks the ``[machine]`` table of a settings
+file by the same declarations.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ def transition_names() -> tuple[str, ...]:
     from .corner_models import model_names
 
     return model_names()
+
 
 KINEMATICS_XYZ = "xyz"                         # no rotary axes (the default)
 
@@ -145,40 +147,6 @@ class MachineProfile:
         return self.servo_kv_1_s is not None
 
 
-#: key -> (kind, minimum, maximum, min_inclusive); kind: float|int|str|bool|axes|optfloat
-FIELD_RULES: dict[str, tuple] = {
-    "name": ("str",), "description": ("str",), "assumptions": ("str",),
-    "interpolation_period_s": ("float", 1e-5, 0.1, False),
-    "max_feed_mm_min": ("float", 0.0, 1e6, False),
-    "rapid_feed_mm_min": ("float", 0.0, 1e6, False),
-    "max_accel_mm_s2": ("float", 0.0, 1e6, False),
-    "max_jerk_mm_s3": ("float", 0.0, 1e9, False),
-    "corner_accel_mm_s2": ("float", 0.0, 1e6, False),
-    "transition": ("choice", transition_names),
-    "corner_tolerance_mm": ("float", 0.0, 10.0, True),
-    "lookahead_blocks": ("int", 1, 1_000_000, True),
-    "min_block_time_s": ("float", 0.0, 1.0, True),
-    "blend_fraction": ("float", 0.0, 0.5, False),
-    "blend_accel_fraction": ("float", 0.0, 1.0, False),
-    "axis_max_accel_mm_s2": ("axes", 0.0, 1e6, False),
-    "servo_kv_1_s": ("optfloat", 0.0, 1e4, False),
-    "servo_feedforward": ("float", 0.0, 1.0, True),
-    "velocity_profile": ("choice", VELOCITY_PROFILES),
-    "planner": ("choice", PLANNERS),
-    "arc_normal_accel_fraction": ("float", 0.0, 1.0, False),
-    "kink_ratio": ("float", 0.0, 1.0, True),
-    "stop_overhead_s": ("float", 0.0, 10.0, True),
-    "lookahead_counts_blends": ("bool",),
-    "min_corner_angle_deg": ("float", 0.0, 10.0, True),
-    "blend_overhead_s": ("float", 0.0, 1.0, True),
-    "blend_overhead_exponent": ("float", 0.0, 10.0, True),
-    "naivecam": ("bool",),
-    "kink_half_accel": ("bool",),
-    "kinematics": ("table",),
-}
-
-from ..settings import SettingError, check, check_table, declared, setting
-
 FIELD_NAMES = tuple(f.name for f in fields(MachineProfile))
 
 
@@ -187,7 +155,6 @@ def check_value(key: str, value, cls: type = MachineProfile):
     KinematicsProfile), by its declaration; ``ValueError`` saying why not.  Strings
     may spell numbers and booleans (``--machine-set`` values)."""
     return check(declared(cls)[key], value, text=True)
-
 
 
 def check_kinematics(value, base: KinematicsProfile = KinematicsProfile()) -> KinematicsProfile:
