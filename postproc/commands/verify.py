@@ -170,15 +170,18 @@ def run(args: argparse.Namespace) -> int:
         if v is not None and not v > 0:
             print(f"repost verify: error: {name} must be positive", file=sys.stderr)
             return 2
-    # tilted APT CIRCLE/ arcs are linearised by the reader within E (docs/input-apt.md)
-    chord_mm = 0.01 if args.tolerance is None else args.tolerance
+    # tilted APT CIRCLE/ arcs are linearised by the reader within E (docs/input-apt.md);
+    # E defaults to the post's (RegenSettings.tolerance_mm, declared once)
+    from ..regen.settings import RegenSettings
+
+    chord_mm = RegenSettings.tolerance_mm if args.tolerance is None else args.tolerance
     try:
         if args.machine is not None:       # 5-axis: forward kinematics of OUT vs the CL points
             from ..pipeline_multiaxis import verify_files
 
             report = verify_files(args.input, args.output, machine=args.machine,
                                   machine_set=args.machine_set, output_dialect=args.output_dialect,
-                                  tolerance_mm=0.01 if args.tolerance is None else args.tolerance,
+                                  tolerance_mm=chord_mm,
                                   read_settings=ReadSettings(format=args.input_format,
                                                              input_dialect=args.input_dialect,
                                                              arc_chord_tol_mm=chord_mm))
