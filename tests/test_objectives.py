@@ -132,3 +132,8 @@ def test_objective_plugin_is_a_cli_name_end_to_end(tmp_path):
     proc = _post(None, *args, cwd=tmp_path)                   # not installed: RP402, no file
     assert proc.returncode == 1 and "RP402" in proc.stderr and "least-turn" in proc.stderr
     assert "Traceback" not in proc.stderr and not out.exists()
+    helps = {label: subprocess.run([sys.executable, "-m", "postproc.cli", "--help-post"],
+                                   capture_output=True, text=True, env=env, timeout=120).stdout
+             for label, env in (("plugin", plugin_env()), ("none", None))}
+    assert "least-turn" in " ".join(helps["plugin"].split())     # the help lists the registry
+    assert "least-turn" not in helps["none"] and "corner-speed" in helps["none"]

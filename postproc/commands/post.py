@@ -44,6 +44,7 @@ def _program_number(text: str) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..parse.formats import format_names
+    from ..regen.objectives import objective_names
 
     parser.add_argument("inputs", nargs="+", metavar="IN", help="input program(s)")
     parser.add_argument("-o", "--output", metavar="OUT", default=None,
@@ -79,7 +80,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--corner-angle", type=_positive, default=None, metavar="DEG",
                    help="corner detection angle (default: the regeneration stage's)")
     g.add_argument("--weight", type=float, default=0.5, help="objective weight w (default 0.5)")
-    g.add_argument("--objective", default="auto", help="corner-aware objective (default auto)")
+    g.add_argument("--objective", default="auto", metavar="NAME",
+                   help=f"corner-aware objective: {', '.join(objective_names())} (default auto; "
+                        "the repost.objectives.v1 registry)")
     g.add_argument("--judge", choices=("context", "alone"), default="context",
                    help="objective auto judges each piece between its neighbouring moves "
                         "(context, default) or rest to rest (alone: faster to compute)")
