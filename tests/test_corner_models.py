@@ -70,6 +70,23 @@ def test_a_broken_plugin_warns_naming_its_package_and_the_rest_work():
     assert issubclass(ExactStop, CornerModel)
 
 
+def test_a_profile_naming_a_broken_plugin_is_rp616(monkeypatch):
+    eps = [*metadata.entry_points(group=corner_models.GROUP),
+           _EP("bad", "bad_pkg:Model", "repost-bad-model", ImportError("no such module"))]
+    reg = corner_models.make_registry(eps)
+    monkeypatch.setattr(corner_models, "registry", lambda: reg)
+    corner_models.get_model.cache_clear()
+    try:
+        prof = load_profile("fanuc-aicc", ["transition=bad"])          # a registered name
+        with pytest.warns(corner_models.CornerModelPluginWarning, match="repost-bad-model"):
+            with pytest.raises(ReposError) as e:
+                corner_speed_mm_s(1.0, 1.0, 0.5, prof)
+        assert e.value.code == 616 and "repost-bad-model" in e.value.message
+        assert corner_speed_mm_s(1.0, 1.0, 0.5, replace(prof, transition="arc")) > 0
+    finally:
+        corner_models.get_model.cache_clear()
+
+
 def test_a_plugin_model_chosen_by_a_profile_is_used(tmp_path):
     with regen_plugins():
         assert "exact-stop" in corner_models.model_names()
