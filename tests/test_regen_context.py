@@ -124,7 +124,7 @@ def _kinked_piece() -> Run:
 def test_halves_of_an_unfittable_piece_are_judged_as_the_program_runs_them(monkeypatch, judge):
     import postproc.regen as regen
     from postproc.regen import RegenStats, chains, piece
-    from postproc.regen.piece import regen_piece
+    from postproc.regen.piece import PieceContext, regen_piece
 
     prof = load_profile("fanuc-aicc")
     run = _kinked_piece()
@@ -144,9 +144,9 @@ def test_halves_of_an_unfittable_piece_are_judged_as_the_program_runs_them(monke
     monkeypatch.setattr(chains, "predicted_time_s", spy)     # and the chain choice
     offers: list = []
     st = RegenStats()
-    out = list(regen_piece(run, RegenSettings(points="corner-aware", judge=judge, fast_path=False),
-                            prof, st,
-                            before=before, after=after, offers=offers))
+    ctx = PieceContext(RegenSettings(points="corner-aware", judge=judge, fast_path=False), prof,
+                       before, after)
+    out = list(regen_piece(run, ctx, st, offers=offers))
     assert len(out) == 2 and "fit-failed" not in st.kept and st.runs_refit == 2
     # one (offer, input polyline) per Run yielded, the inputs covering the piece in order
     assert len(offers) == len(out) and all(o is not None for o, _src in offers)

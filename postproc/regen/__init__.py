@@ -16,7 +16,8 @@ from .chains import (AUTO_INPUT_MARGIN, AUTO_MAX_POINT_RATIO, AUTO_PORTFOLIO, DE
                      DEFAULT_PENALTY_S, OPTIMAL_MAX_SAMPLES, Regenerated, auto_chain, choose_chain,
                      fix_tail, predicted_time_s, regenerate_curve, resolve_objective,
                      straight_bound_s)
-from .piece import FAST_PATH_MARGIN, FAST_PATH_MARGIN_CONTEXT, regen_curve_block, regen_piece
+from .piece import (FAST_PATH_MARGIN, FAST_PATH_MARGIN_CONTEXT, PieceContext, regen_curve_block,
+                    regen_piece)
 from .settings import OBJECTIVES, POINTS_MODES, RegenSettings
 from .stage import GROUP_MOVES, KEEP_INLINE_MOVES, process
 from .stats import RegenStats
@@ -26,4 +27,4 @@ __all__ = ["RegenSettings", "RegenStats", "process", "regenerate_curve", "DEFAUL
            "AUTO_MAX_POINT_RATIO", "OPTIMAL_MAX_SAMPLES", "FAST_PATH_MARGIN",
            "FAST_PATH_MARGIN_CONTEXT", "GROUP_MOVES", "KEEP_INLINE_MOVES", "Regenerated",
            "auto_chain", "choose_chain", "fix_tail", "predicted_time_s", "resolve_objective",
-           "straight_bound_s", "regen_piece", "regen_curve_block"]
+           "straight_bound_s", "regen_piece", "regen_curve_block", "PieceContext"]

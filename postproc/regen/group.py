@@ -8,7 +8,7 @@ content-addressed cache (:mod:`.cache`) stores whole groups.
 from __future__ import annotations
 
 from .chains import resolve_objective
-from .piece import regen_piece
+from .piece import PieceContext, regen_piece
 from .portfolio import choose
 from .split import Piece
 from .stats import RegenStats
@@ -32,13 +32,12 @@ def regen_pieces(pieces: list[Piece], settings, profile, stats=None) -> list:
             offers.append(None)
             inputs.append(pc.run.polyline)
             continue
+        ctx = PieceContext(settings, profile, pc.before, pc.after)
         if not group:
-            items.append(list(regen_piece(pc.run, settings, profile, stats,
-                                           before=pc.before, after=pc.after)))
+            items.append(list(regen_piece(pc.run, ctx, stats)))
             continue
         got: list = []                  # (offer, input polyline) per Run yielded
-        runs = list(regen_piece(pc.run, settings, profile, stats,
-                                 before=pc.before, after=pc.after, offers=got))
+        runs = list(regen_piece(pc.run, ctx, stats, offers=got))
         assert len(got) == len(runs)
         for r, (o, src) in zip(runs, got):
             items.append([r])

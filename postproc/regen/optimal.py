@@ -254,16 +254,59 @@ def refine_chain(c: Candidates, idx: list[int], feed_mm_min: float, profile, bud
     ``after`` (the program's moves around the piece, :func:`postproc.regen.timing.
     with_context`) every chain is judged between them.  Returns the chain and its
     predicted time (``t_idx``: that of ``idx``, when known)."""
+    from ..sim import simulate_polyline
+    from .timing import with_context
+
+    def poly(ch):
+        return with_context(c.sm.p[ch], before, after)
+
+    ch = list(idx)
+    best = float(simulate_polyline(poly(ch), feed_mm_min, profile).total_time_s) if t_idx is None else t_idx
+    zone = _slow_zone(c, ch, poly(ch), feed_mm_min, profile,
+                      len(before) - 1 if before is not None and len(before) > 1 else 0)
+    feas = _edge_test(c, min_len_mm)
+    n_eval = 1
+    while n_eval < budget and len(ch) > 2:
+        moves = [mv for k in range(1, len(ch) - 1) if zone[ch[k]]
+                 for mv in _moves(ch, k, feas, max_points)]
+        moves = moves[:max(0, budget - n_eval)]
+        if not moves:
+            break
+        step = _refine_round(ch, best, moves, poly, feed_mm_min, profile, max_points)
+        n_eval += len(moves) + 1
+        if step is None:
+            break
+        prev = best
+        ch, best = step
+        if prev - best < REFINE_MIN_GAIN_S:
+            break
+    return ch, best
+
+
+def _slow_zone(c: Candidates, ch: list[int], q: np.ndarray, feed_mm_min: float, profile,
+               lead: int) -> np.ndarray:
+    """Per sample of ``c``: True between the neighbours of every junction of the chain
+    ``ch`` (judged as the polyline ``q``, its own vertices from ``lead`` on) slower than
+    0.98 F (junction speeds per vertex: without the naive-CAM merge)."""
     from dataclasses import replace
 
     from ..sim import simulate_polyline
-    from .timing import batch_times_s, with_context
 
-    p, D = c.sm.p, c.D
-    lead = len(before) - 1 if before is not None and len(before) > 1 else 0
     F = min(feed_mm_min, profile.max_feed_mm_min) / 60.0
+    v = simulate_polyline(q, feed_mm_min, replace(profile, naivecam=False)).plan.v_junction
+    v = v[lead:lead + len(ch)]
+    zone = np.zeros(c.m + 1, np.int64)
+    for k in np.flatnonzero(v < 0.98 * F):
+        zone[ch[max(k - 1, 0)]] += 1
+        zone[ch[min(k + 1, len(ch) - 1)] + 1] -= 1
+    return np.cumsum(zone)[:-1] > 0
 
-    known: dict[tuple[int, int], bool] = {}          # rounds ask again about the same edges
+
+def _edge_test(c: Candidates, min_len_mm: float):
+    """``feas(a, b)``: the edge from sample a to b is in the graph and at least
+    ``min_len_mm`` long (each edge computed once: rounds ask about the same edges)."""
+    p, D = c.sm.p, c.D
+    known: dict[tuple[int, int], bool] = {}
 
     def feas(a: int, b: int) -> bool:
         ok = known.get((a, b))
@@ -272,49 +315,31 @@ def refine_chain(c: Candidates, idx: list[int], feed_mm_min: float, profile, bud
             ok = known[(a, b)] = 1 <= d <= D and bool(c.feas[a, d - 1]) and \
                 float(np.linalg.norm(p[b] - p[a])) >= min_len_mm * (1 - 1e-9)
         return ok
+    return feas
 
-    def poly(ch):
-        return with_context(p[ch], before, after)
 
-    ch = list(idx)
-    best = float(simulate_polyline(poly(ch), feed_mm_min, profile).total_time_s) if t_idx is None else t_idx
-    # where the speed is below the feed: the samples between the neighbours of every slow
-    # junction of the starting chain (junction speeds per vertex: without the naive-CAM merge)
-    v = simulate_polyline(poly(ch), feed_mm_min, replace(profile, naivecam=False)).plan.v_junction
-    v = v[lead:lead + len(ch)]
-    zone = np.zeros(c.m + 1, np.int64)
-    for k in np.flatnonzero(v < 0.98 * F):
-        zone[ch[max(k - 1, 0)]] += 1
-        zone[ch[min(k + 1, len(ch) - 1)] + 1] -= 1
-    zone = np.cumsum(zone)[:-1] > 0
-    n_eval = 1
-    while n_eval < budget and len(ch) > 2:
-        moves = [mv for k in range(1, len(ch) - 1) if zone[ch[k]]
-                 for mv in _moves(ch, k, feas, max_points)]
-        moves = moves[:max(0, budget - n_eval)]
-        if not moves:
+def _refine_round(ch: list[int], best: float, moves: list, poly, feed_mm_min: float, profile,
+                  max_points: int) -> tuple[list[int], float] | None:
+    """One round of :func:`refine_chain`: every move on ``ch`` predicted in one model run;
+    the improving moves that do not touch each other applied together, or the best one
+    alone when together they are slower.  None when no move improves on ``best``."""
+    from .timing import batch_times_s
+
+    trials = [_apply(ch, [mv]) for mv in moves]
+    t = batch_times_s([poly(tr) for tr in trials], feed_mm_min, profile)
+    order = np.argsort(t, kind="stable")
+    if not t[order[0]] < best - 1e-7:
+        return None
+    chosen, used = [], np.zeros(len(ch) + 2, bool)
+    for i in order:
+        if not t[i] < best - 1e-7:
             break
-        trials = [_apply(ch, [mv]) for mv in moves]
-        t = batch_times_s([poly(tr) for tr in trials], feed_mm_min, profile)
-        n_eval += len(trials) + 1
-        order = np.argsort(t, kind="stable")
-        if not t[order[0]] < best - 1e-7:
-            break
-        chosen, used = [], np.zeros(len(ch) + 2, bool)
-        for i in order:
-            if not t[i] < best - 1e-7:
-                break
-            lo, hi, _ = moves[i]
-            if not used[max(lo - 1, 0):hi + 2].any():
-                chosen.append(moves[i])
-                used[max(lo - 1, 0):hi + 2] = True
-        comp = _apply(ch, chosen)
-        t_comp = float(batch_times_s([poly(comp)], feed_mm_min, profile)[0]) if len(chosen) > 1 else np.inf
-        prev = best
-        if len(comp) <= max_points and t_comp < t[order[0]]:
-            ch, best = comp, t_comp
-        else:
-            ch, best = trials[order[0]], float(t[order[0]])
-        if prev - best < REFINE_MIN_GAIN_S:
-            break
-    return ch, best
+        lo, hi, _ = moves[i]
+        if not used[max(lo - 1, 0):hi + 2].any():
+            chosen.append(moves[i])
+            used[max(lo - 1, 0):hi + 2] = True
+    comp = _apply(ch, chosen)
+    t_comp = float(batch_times_s([poly(comp)], feed_mm_min, profile)[0]) if len(chosen) > 1 else np.inf
+    if len(comp) <= max_points and t_comp < t[order[0]]:
+        return comp, t_comp
+    return trials[order[0]], float(t[order[0]])

@@ -4,6 +4,7 @@ block regenerated on its own curve (:func:`regen_curve_block`)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
 from typing import Iterator
 
 import numpy as np
@@ -29,75 +30,135 @@ def fit_settings(settings: RegenSettings):
                        chord_tolerance_mm=settings.tolerance_mm + settings.fit_tolerance_mm)
 
 
-def regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
-                 depth: int = 0, before: np.ndarray | None = None,
-                 after: np.ndarray | None = None, offers: list | None = None) -> Iterator[Run]:
-    """Refit and regenerate one piece (or keep it, with the reason in ``stats``).
-    ``before`` / ``after``: its neighbouring moves in the run (``RegenSettings.judge``
-    "context"), or None: the piece is then judged rest to rest.  ``offers`` (objective
-    auto): for every Run yielded, ``(offer, input polyline)`` is appended to it, ``offer``
-    its :class:`~postproc.regen.portfolio.Offer` or None (kept as programmed).
+@dataclass(frozen=True)
+class PieceContext:
+    """What one piece is regenerated with: the settings, the machine profile, its
+    neighbouring moves in the run (``before``: the last vertices before it, ending at
+    its start; ``after``: the first after it, starting at its end; None at a run end,
+    or when judged rest to rest) and how often it has been split (``depth``)."""
+
+    settings: RegenSettings
+    profile: object
+    before: np.ndarray | None = None
+    after: np.ndarray | None = None
+    depth: int = 0
+
+    @property
+    def at_speed(self) -> bool:
+        """Joined at speed at both ends (judged between its neighbours: bound L/F)."""
+        return self.before is not None and self.after is not None
+
+    @property
+    def in_context(self) -> bool:
+        return self.before is not None or self.after is not None
+
+    def half(self, before: np.ndarray | None, after: np.ndarray | None) -> "PieceContext":
+        """The context of one half of a split piece."""
+        return replace(self, before=before, after=after, depth=self.depth + 1)
+
+
+#: a piece that cannot be fitted is split at most this many times
+MAX_SPLIT_DEPTH = 6
+
+
+def regen_piece(run: Run, ctx: PieceContext, stats: RegenStats,
+                offers: list | None = None) -> Iterator[Run]:
+    """Refit and regenerate one piece (or keep it, with the reason in ``stats``), with
+    the settings, profile and neighbouring moves of ``ctx`` (``RegenSettings.judge``
+    "context"; without neighbours the piece is judged rest to rest).  ``offers``
+    (objective auto): for every Run yielded, ``(offer, input polyline)`` is appended to
+    it, ``offer`` its :class:`~postproc.regen.portfolio.Offer` or None (kept as programmed).
 
     A piece that cannot be fitted is split at its sharpest vertex and both halves tried
-    (depth <= 6); with context judging each half is judged between its neighbours,
-    the other half's input moves included."""
-    from ..fit import dump_curve, fit_run
-    from .guarantees import check_run
-    from .split import CONTEXT_VERTICES, sub_run
-    from .timing import turning_angles
+    (depth <= MAX_SPLIT_DEPTH); with context judging each half is judged between its
+    neighbours, the other half's input moves included."""
+    from ..fit import fit_run
 
-    feed = float(run.feed_mm_min or 0.0)
+    settings = ctx.settings
     poly = run.polyline
     t_in = None
     if settings.points == "corner-aware" and resolve_objective(settings) == "auto":
-        t_in = predicted_time_s(poly, feed, profile, before, after)
-        at_speed = before is not None and after is not None
-        margin = FAST_PATH_MARGIN_CONTEXT if at_speed else FAST_PATH_MARGIN
-        if settings.fast_path and \
-                t_in <= straight_bound_s(poly, feed, profile, at_speed=at_speed) * (1 + margin):
-            stats.keep("near-bound")
-            if stats.log is not None:           # analysis (bench/quality.py): its curve too
-                try:
-                    stats.log.append((poly, fit_run(run, fit_settings(settings)).spline, poly, feed,
-                                      run.lines))
-                except ReposError:
-                    pass
-            if offers is not None:
-                offers.append((None, poly))
+        t_in = predicted_time_s(poly, float(run.feed_mm_min or 0.0), ctx.profile, ctx.before, ctx.after)
+        if _near_bound(run, ctx, t_in, stats, offers):
             yield run
             return
     try:
         fit = fit_run(run, fit_settings(settings))
     except ReposError as err:
-        # split at the sharpest vertex and try both halves (bounded depth), else keep
-        n = len(run)
-        if depth < 6 and n >= 2 * settings.min_run_moves:
-            al = turning_angles(run.polyline)
-            lo, hi = settings.min_run_moves, n - settings.min_run_moves
-            k = lo + int(np.argmax(al[lo - 1:hi])) if hi > lo else n // 2
-            ctx, kv = settings.judge == "context", CONTEXT_VERTICES
-            halves = ((0, k, before, poly[k:k + kv + 1] if ctx else None),
-                      (k, n, poly[max(0, k - kv):k + 1] if ctx else None, after))
-            for a, b, bef, aft in halves:
-                yield from regen_piece(sub_run(run, a, b), settings, profile, stats, depth + 1,
-                                        before=bef, after=aft, offers=offers)
-            return
-        stats.keep("fit-failed")
-        stats.failures.append(err.format().splitlines()[0])
-        if offers is not None:
-            offers.append((None, poly))
-        yield run
+        yield from _split_or_keep(run, ctx, stats, offers, err)
         return
+    yield from _regenerate(run, ctx, fit, t_in, stats, offers)
+
+
+def _near_bound(run: Run, ctx: PieceContext, t_in: float, stats: RegenStats,
+                offers: list | None) -> bool:
+    """The fast path: True (the piece kept, recorded) when its predicted time ``t_in`` is
+    within the fast-path margin of the straight-line bound, so no refit can gain."""
+    from ..fit import fit_run
+
+    poly, feed = run.polyline, float(run.feed_mm_min or 0.0)
+    margin = FAST_PATH_MARGIN_CONTEXT if ctx.at_speed else FAST_PATH_MARGIN
+    if not (ctx.settings.fast_path and
+            t_in <= straight_bound_s(poly, feed, ctx.profile, at_speed=ctx.at_speed) * (1 + margin)):
+        return False
+    stats.keep("near-bound")
+    if stats.log is not None:           # analysis (bench/quality.py): its curve too
+        try:
+            stats.log.append((poly, fit_run(run, fit_settings(ctx.settings)).spline, poly, feed,
+                              run.lines))
+        except ReposError:
+            pass
+    if offers is not None:
+        offers.append((None, poly))
+    return True
+
+
+def _split_or_keep(run: Run, ctx: PieceContext, stats: RegenStats, offers: list | None,
+                   err: ReposError) -> Iterator[Run]:
+    """A piece whose refit failed: split at the sharpest vertex and both halves tried
+    (bounded depth), else kept as programmed."""
+    from .split import CONTEXT_VERTICES, sub_run
+    from .timing import turning_angles
+
+    settings, poly, n = ctx.settings, run.polyline, len(run)
+    if ctx.depth < MAX_SPLIT_DEPTH and n >= 2 * settings.min_run_moves:
+        al = turning_angles(poly)
+        lo, hi = settings.min_run_moves, n - settings.min_run_moves
+        k = lo + int(np.argmax(al[lo - 1:hi])) if hi > lo else n // 2
+        c, kv = settings.judge == "context", CONTEXT_VERTICES
+        halves = ((0, k, ctx.before, poly[k:k + kv + 1] if c else None),
+                  (k, n, poly[max(0, k - kv):k + 1] if c else None, ctx.after))
+        for a, b, bef, aft in halves:
+            yield from regen_piece(sub_run(run, a, b), ctx.half(bef, aft), stats, offers)
+        return
+    stats.keep("fit-failed")
+    stats.failures.append(err.format().splitlines()[0])
+    if offers is not None:
+        offers.append((None, poly))
+    yield run
+
+
+def _regenerate(run: Run, ctx: PieceContext, fit, t_in: float | None, stats: RegenStats,
+                offers: list | None) -> Iterator[Run]:
+    """The chain of a fitted piece, its group offer and the guarantee checks."""
+    from ..fit import LazyCurve, dump_curve
+    from .guarantees import check_run
     from .portfolio import GROUP_ALTERNATIVES, Offer
 
+    settings, profile = ctx.settings, ctx.profile
+    feed, poly = float(run.feed_mm_min or 0.0), run.polyline
     alternatives = GROUP_ALTERNATIVES if offers is not None and t_in is not None else ()
     reg = regenerate_curve(fit.spline, settings, feed, profile, end_point=poly[-1], original=poly,
-                           t_original_s=None if before is not None or after is not None else t_in,
-                           before=before, after=after, alternatives=alternatives)
+                           t_original_s=None if ctx.in_context else t_in,
+                           before=ctx.before, after=ctx.after, alternatives=alternatives)
     min_len = feed / 60.0 * profile.min_block_time_s
-    from ..fit import LazyCurve
-
     curve = LazyCurve(fit.spline) if settings.keep_curves else None
+
+    def check(out, u):
+        return check_run(fit.spline, u, out, fit.params, poly, tol_mm=settings.tolerance_mm,
+                         fit_tol_mm=settings.fit_tolerance_mm, min_len_mm=min_len,
+                         max_len_mm=settings.max_segment_mm)
+
     if reg is not None and reg.alts:
         alts = {m: p for m, (p, _u) in reg.alts.items()}
 
@@ -105,26 +166,20 @@ def regen_piece(run: Run, settings: RegenSettings, profile, stats: RegenStats,
             if mode == "input":
                 return run
             out_m, u_m = _alts[mode]
-            c = check_run(fit.spline, u_m, out_m, fit.params, poly, tol_mm=settings.tolerance_mm,
-                          fit_tol_mm=settings.fit_tolerance_mm, min_len_mm=min_len,
-                          max_len_mm=settings.max_segment_mm)
-            return run.with_points(out_m[1:], curve=curve, origin=settings.points) if c.ok else None
+            return run.with_points(out_m[1:], curve=curve, origin=settings.points) \
+                if check(out_m, u_m).ok else None
 
         offers.append((Offer(alts, accept), poly))
     elif offers is not None:
         offers.append((None, poly))
-    if reg is not None and reg.points is None:
-        reg = None
-    if reg is None:
+    if reg is None or reg.points is None:
         stats.keep("input-fastest")
         if stats.log is not None:
             stats.log.append((poly, fit.spline, poly, feed, run.lines))
         yield run
         return
     out = np.vstack([poly[:1], reg.points])
-    chk = check_run(fit.spline, reg.u, out, fit.params, poly, tol_mm=settings.tolerance_mm,
-                    fit_tol_mm=settings.fit_tolerance_mm, min_len_mm=min_len,
-                    max_len_mm=settings.max_segment_mm)
+    chk = check(out, reg.u)
     if not chk.ok:
         stats.keep("check-failed")
         stats.failures.append(f"line {int(run.lines[0])}: {chk.reason}")
