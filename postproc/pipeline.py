@@ -214,10 +214,15 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
 
     program = _read(src, settings.read)
     multi = None
-    if profile is not None and profile.kinematics.has_rotary:   # 5-axis branch (issue 13)
+    # the 5-axis branch (issue 13): the machine of any --points (its default too, QA-6)
+    kin_profile = profile
+    if kin_profile is None and program.info.format == "apt":
+        kin_profile = load_machine(settings.machine, settings.machine_set, dialect=dialect,
+                                   needed=True)
+    if kin_profile is not None and kin_profile.kinematics.has_rotary:
         from . import pipeline_multiaxis
 
-        multi = pipeline_multiaxis.prepare(program, profile, dialect,
+        multi = pipeline_multiaxis.prepare(program, kin_profile, dialect,
                                            tolerance_mm=settings.regen.tolerance_mm)
     from .emit.writer import Emission
 
@@ -258,7 +263,7 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                                                 "the check")
             if budget is not None or settings.regen.points != "original":
                 executed = certify(src, out.temp_path, settings, emit, profile, report, budget,
-                                   slack_mm=3 ** 0.5 * dialect.resolution_mm("mm"))
+                                   slack_mm=_slack_mm(dialect, writer))
         check_resolution(dialect, settings.regen, tuple(getattr(writer, "units_seen", ())),
                          settings.dialect_config)
         out.commit()
@@ -269,7 +274,14 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                       verified=report is not None, report=report,
                       warnings=tuple(dict.fromkeys(
                           tuple(writer.warnings) + tuple(program.warnings)
-                          + ((budget.warning,) if budget and budget.warning else ()))),
+                          + ((budget.warning,) if budget and budget.warning else ())
+                          + ((executed.warning,) if executed and executed.warning else ()))),
                       executed=executed, budget=budget,
                       seconds=time.perf_counter() - t0,
                       notes=multi.notes(settings.regen.points) if multi is not None else ())
+
+
+def _slack_mm(dialect, writer) -> float:
+    """Rounding of any posted point: the half-diagonal of the coarsest unit written."""
+    units = tuple(getattr(writer, "units_seen", ())) or ("mm",)
+    return 3 ** 0.5 * max(dialect.resolution_mm(u) for u in units)

@@ -77,7 +77,7 @@ def regen_piece(run: Run, ctx: PieceContext, stats: RegenStats,
     settings = ctx.settings
     poly = run.polyline
     t_in = None
-    if settings.points == "corner-aware" and resolve_objective(settings) == "auto":
+    if settings.points == "corner-aware" and resolve_objective(settings).judged:
         t_in = predicted_time_s(poly, float(run.feed_mm_min or 0.0), ctx.profile, ctx.before, ctx.after)
         if _near_bound(run, ctx, t_in, stats, offers):
             yield run
