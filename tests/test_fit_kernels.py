@@ -185,3 +185,34 @@ def test_hausdorff_bound_identical_on_both_paths():
             with jit.use(on):
                 got.append(hausdorff(out, t_out, inp, t_in))
         assert got[0] == got[1] and got[0] > 0
+
+
+@pytest.mark.parametrize("on", [False, True])
+def test_leaves_polyline_is_a_lower_bound_of_the_deviation(on):
+    """leaves_polyline (the early refusal of a refit, postproc.fit) says True only where the
+    certified deviation bound is above the limit too, and catches a curve that bulges out."""
+    from postproc.fit import leaves_polyline, polyline_deviation
+    from postproc.fit.lsq import fit_points
+
+    if on and numba_missing:
+        pytest.skip("numba not installed")
+    rng = np.random.default_rng(5)
+    said = 0
+    with jit.use(on):
+        for _ in range(60):
+            n = int(rng.integers(6, 30))
+            q = np.cumsum(rng.normal(0, 1, (n, 3)) * [1.0, 1.0, 0.2], axis=0)   # rough rows
+            try:
+                sp, u, _e, _i, dist = fit_points(q, tol_mm=0.001)
+            except ValueError:
+                continue
+            dev = polyline_deviation(sp, q, u, vertex_err=dist, tol_mm=0.011)
+            for lim in (0.011, 0.05, 0.2):
+                if leaves_polyline(sp, q, u, lim):
+                    said += 1
+                    assert dev > lim
+        assert said > 0
+        # a zigzag of two long moves and a short one: the cubic through it overshoots
+        q = np.array([[0, 0, 0], [10, 0, 0], [10.2, 1, 0], [0.2, 1, 0]], float)
+        sp, u, _e, _i, dist = fit_points(q, tol_mm=0.001)
+        assert leaves_polyline(sp, q, u, 0.011)

@@ -24,7 +24,7 @@ from .bspline import Spline, arc_length_table
 from .lsq import fit_points
 
 __all__ = ["FitSettings", "FitResult", "LazyCurve", "Spline", "fit_run", "fit_polyline", "dump_curve",
-           "polyline_deviation"]
+           "polyline_deviation", "leaves_polyline"]
 
 
 @dataclass(frozen=True)
@@ -215,6 +215,56 @@ def _sampled_deviation(sp: Spline, q: np.ndarray, u: np.ndarray, per_segment: in
     return float(best.max()) if best.size else 0.0
 
 
+#: :func:`leaves_polyline` compares every sample with every segment: pieces up to this many points
+LOWER_BOUND_MAX_POINTS = 400
+#: ... at these fractions of every vertex interval
+LOWER_BOUND_FRACTIONS = (0.25, 0.5, 0.75)
+
+
+def _leaves_loop(q, pts, limit):
+    """Compiled form of the test of :func:`leaves_polyline`."""
+    for i in range(pts.shape[0]):
+        best = np.inf
+        for k in range(q.shape[0] - 1):
+            a0, a1, a2 = q[k, 0], q[k, 1], q[k, 2]
+            d0, d1, d2 = q[k + 1, 0] - a0, q[k + 1, 1] - a1, q[k + 1, 2] - a2
+            w0, w1, w2 = pts[i, 0] - a0, pts[i, 1] - a1, pts[i, 2] - a2
+            den = d0 * d0 + d1 * d1 + d2 * d2
+            t = (w0 * d0 + w1 * d1 + w2 * d2) / den if den > 0 else 0.0
+            t = min(max(t, 0.0), 1.0)
+            w0, w1, w2 = w0 - t * d0, w1 - t * d1, w2 - t * d2
+            best = min(best, w0 * w0 + w1 * w1 + w2 * w2)
+            if best <= limit * limit:
+                break
+        if best > limit * limit:
+            return True
+    return False
+
+
+_LEAVES = kernel(_leaves_loop)
+
+
+def leaves_polyline(sp: Spline, q: np.ndarray, u: np.ndarray, limit_mm: float) -> bool:
+    """True when the curve certainly leaves the polyline ``q`` by more than ``limit_mm``:
+    a point of it at :data:`LOWER_BOUND_FRACTIONS` of a vertex interval is farther than
+    that from every segment (its true distance to the polyline: a lower bound of the
+    deviation, so :func:`polyline_deviation`'s upper bound is above it too).  Decided
+    before that bound is refined (a failed refit costs half as much); pieces over
+    :data:`LOWER_BOUND_MAX_POINTS` points: False (not tested)."""
+    m = len(q)
+    if m < 2 or m > LOWER_BOUND_MAX_POINTS:
+        return False
+    t = np.array(LOWER_BOUND_FRACTIONS)
+    pts = sp((u[:-1, None] + np.diff(u)[:, None] * t[None, :]).ravel())
+    k = _LEAVES.get()
+    if k is not None:
+        return bool(k(np.ascontiguousarray(q, dtype=float), pts, float(limit_mm)))
+    from ..geometry import segment_distance
+
+    d = segment_distance(pts[:, None, :], q[None, :-1, :], q[None, 1:, :]).min(axis=1)
+    return bool(d.max() > limit_mm)
+
+
 def fit_polyline(q: np.ndarray, settings: FitSettings = FitSettings()) -> FitResult:
     """Fit a polyline ``q`` (m, 3); raises ``ValueError`` when the tolerances cannot be met."""
     q = np.asarray(q, dtype=float)
@@ -227,6 +277,10 @@ def fit_polyline(q: np.ndarray, settings: FitSettings = FitSettings()) -> FitRes
                                 params=settings.params, smooth=settings.smooth,
                                 points_per_span=settings.points_per_span,
                                 max_iter=settings.max_iterations)
+    # a margin of 1e-9 mm over rounding: the decision is the same as the bound's below
+    if leaves_polyline(sp, qk, u, settings.chord_tolerance_mm + 1e-9):
+        raise ValueError(f"refit curve leaves the input polyline by more than "
+                         f"{settings.chord_tolerance_mm} mm (chord tolerance)")
     dev = polyline_deviation(sp, qk, u, vertex_err=dist, tol_mm=settings.chord_tolerance_mm)
     if dev > settings.chord_tolerance_mm:
         raise ValueError(f"refit curve leaves the input polyline by {dev:.4g} mm "
