@@ -216,3 +216,25 @@ def test_leaves_polyline_is_a_lower_bound_of_the_deviation(on):
         q = np.array([[0, 0, 0], [10, 0, 0], [10.2, 1, 0], [0.2, 1, 0]], float)
         sp, u, _e, _i, dist = fit_points(q, tol_mm=0.001)
         assert leaves_polyline(sp, q, u, 0.011)
+
+
+@needs_numba
+@pytest.mark.parametrize("jerk", ["scalar", "array", "inf"])
+def test_phase_jerk_extra_identical_on_both_paths(jerk):
+    """The jerk cost of the acceleration phases (postproc.sim.scurve.phase_jerk_extra_s)
+    compiled: the same numbers, on token streams with runs across segments and cruises."""
+    from postproc.sim.scurve import phase_jerk_extra_s
+
+    rng = np.random.default_rng(3)
+    n = 400
+    vp = rng.uniform(0, 200, n) * (rng.random(n) > 0.05)
+    dv_a = np.where(rng.random(n) < 0.6, rng.uniform(0, 50, n), 0.0)
+    dv_d = np.where(rng.random(n) < 0.6, rng.uniform(0, 50, n), 0.0)
+    tc = np.where(rng.random(n) < 0.4, rng.uniform(0, 0.1, n), 0.0)
+    accel = rng.uniform(500, 3000, n)
+    j = {"scalar": 5e4, "array": rng.uniform(1e4, 1e5, n), "inf": np.inf}[jerk]
+    got = []
+    for on in (False, True):
+        with jit.use(on):
+            got.append(phase_jerk_extra_s(vp, dv_a, dv_d, tc, accel, j))
+    assert np.array_equal(got[0], got[1]) and (jerk == "inf" or got[0].sum() > 0)

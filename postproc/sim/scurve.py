@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..jit import clip
+from ..jit import clip, kernel
 
 
 def change_time(dv, a, j):
@@ -281,6 +281,14 @@ def phase_jerk_extra_s(vp, dv_a, dv_d, tc, accel, jerk) -> np.ndarray:
     n = vp.shape[0]
     if n == 0:
         return np.zeros(0)
+    k = _PHASE_EXTRA.get()
+    acc = np.broadcast_to(np.asarray(accel, dtype=float), (n,))
+    jrk = np.broadcast_to(np.asarray(jerk, dtype=float), (n,))
+    if k is not None and (acc > 0).all() and (jrk > 0).all():       # no 0 / 0 to mimic
+        out = np.zeros(n)
+        k(np.asarray(vp, dtype=float), np.asarray(dv_a, dtype=float), np.asarray(dv_d, dtype=float),
+          np.asarray(tc, dtype=float), np.ascontiguousarray(acc), np.ascontiguousarray(jrk), out)
+        return out
     eps = 1e-9
     # token stream A_i, C_i, D_i (type +1 / 0 / -1), present where they exist
     present = np.empty((n, 3), bool)
@@ -316,3 +324,57 @@ def phase_jerk_extra_s(vp, dv_a, dv_d, tc, accel, jerk) -> np.ndarray:
     out = np.where(keep, extra, 0.0)
     extra = out if np.isfinite(out).all() else np.where(keep, np.nan_to_num(extra), 0.0)
     return np.bincount(s_last, weights=extra, minlength=n)
+
+
+def _phase_extra_loop(vp, dv_a, dv_d, tc, accel, jerk, out):
+    """Compiled form of :func:`phase_jerk_extra_s` (``accel``, ``jerk`` per segment): the
+    token stream walked once, each phase's speed change summed in token order (as
+    ``np.bincount``), its cost from :func:`change_time`'s formulas, charged where it ends."""
+    n = vp.shape[0]
+    big = np.finfo(np.float64).max
+    ptype = 2                              # no phase open
+    dv_sum, s_first, s_last = 0.0, 0, 0
+    for i in range(n + 1):
+        for slot in range(3):
+            if i < n:
+                if slot == 0:
+                    present, typ, dv = dv_a[i] > 1e-9, 1, dv_a[i]
+                elif slot == 1:
+                    present, typ, dv = tc[i] > 1e-9, 0, 0.0
+                else:
+                    present, typ, dv = dv_d[i] > 1e-9, -1, dv_d[i]
+                if not present:
+                    continue
+            else:
+                if slot > 0:
+                    break
+                typ = 3                    # the end closes the last phase
+            if typ != ptype:
+                if ptype != 2:             # close the open phase
+                    v_hi = vp[s_last] if ptype > 0 else vp[s_first]
+                    if ptype != 0 and v_hi > 0:
+                        a, j = accel[s_first], jerk[s_first]
+                        d = max(dv_sum, 0.0)
+                        if math.isinf(j):
+                            t = d / a + 0.0
+                        elif d * j >= a * a:
+                            t = d / a + a / j
+                        else:
+                            t = 2.0 * math.sqrt(d / j)
+                        x = (t - dv_sum / a) * dv_sum / (2.0 * v_hi)
+                        if x != x:
+                            x = 0.0
+                        elif x > big:
+                            x = big
+                        elif x < -big:
+                            x = -big
+                        out[s_last] += x
+                    else:
+                        out[s_last] += 0.0
+                ptype, dv_sum, s_first = typ, 0.0, i
+            if i < n:
+                dv_sum += dv
+                s_last = i
+
+
+_PHASE_EXTRA = kernel(_phase_extra_loop)
