@@ -26,37 +26,17 @@ from __future__ import annotations
 import os
 from collections import deque
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Iterable, Iterator
 
 
 from .emit.output import AtomicOutput, resolve_target
-from .emit.settings import EmitSettings
 from .errors import Code, ReposError
 from .model import Item, Kind, Run
 from .parse.detect import check_input
-from .parse.settings import ReadSettings
 from .regen.parallel import parallel_regen  # noqa: F401  (moved; importable here)
-from .regen.settings import RegenSettings
-
-
-@dataclass(frozen=True)
-class PostSettings:
-    """Everything one post needs (built by ``repost`` from its options)."""
-
-    dialect: str = "rs274"
-    dialect_config: str | None = None
-    read: ReadSettings = field(default_factory=ReadSettings)
-    emit: EmitSettings = field(default_factory=EmitSettings)
-    regen: RegenSettings = field(default_factory=RegenSettings)
-    verify: bool = True
-    force: bool = False
-    machine: str | None = None               # --machine NAME|FILE
-    machine_set: tuple[str, ...] = ()        # --machine-set KEY=VALUE (raw strings)
-    jobs: int = 1                            # --jobs: worker processes for regeneration
-    parallel_verify: bool = True             # read the output back in a child process
-    tolerance_mm: float | None = None        # --tolerance: executed-path budget (postproc.budget)
+from .settings_post import PostSettings  # noqa: F401 - declared there, used and re-exported here
 
 
 @dataclass(frozen=True)
@@ -77,6 +57,7 @@ class PostResult:
     budget: object | None = None             # postproc.budget.split.Budget (--tolerance split)
     seconds: float = 0.0
     notes: tuple[str, ...] = ()              # e.g. the 5-axis branch's counts
+    predicted: object | None = None          # postproc.sim.predicted.Prediction (settings.predict)
 
     def summary(self) -> str:
         dev = "not verified" if self.max_deviation_mm is None else \
@@ -93,13 +74,6 @@ class _Count:
 
     def __init__(self) -> None:
         self.blocks = self.points = self.runs = 0
-
-    def blocks_in(self, items: Iterable[Item]) -> Iterator[Item]:
-        for it in items:
-            self.blocks += 1
-            if it.is_motion:
-                self.points += 1
-            yield it
 
     def items_out(self, items: Iterable[Item]) -> Iterator[Item]:
         for it in items:
@@ -181,7 +155,6 @@ from .pipeline_verify import (_LineStream, _Lockstep, _RemoteOutput,  # noqa: F4
 def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings) -> PostResult:
     """Post one file (module docstring); raises :class:`ReposError` on any failure."""
     from .dialects import get_dialect
-    from .runs import group_runs
 
     t0 = time.perf_counter()
     src = Path(in_path)
@@ -207,10 +180,30 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                            needed=settings.regen.points != "original")
     if emit.blend_tolerance_mm is None and dialect.blend and profile is not None:
         emit = replace(emit, blend_tolerance_mm=float(profile.corner_tolerance_mm))
-    from .budget.post import certify, plan
+    from .budget.post import plan
+    from .budget.split import points_kept
 
     regen, emit, profile, budget = plan(src, settings, dialect, emit, profile)
-    settings = replace(settings, regen=regen)
+    try:
+        return _post_planned(src, dst, out_path, replace(settings, regen=regen), dialect, emit,
+                             profile, budget, t0)
+    except ReposError as err:
+        if err.code != Code.TOLERANCE_EXCEEDED or budget is None or budget.keep_points:
+            raise
+        kept = points_kept(budget, err.message)
+    # the split was judged on the program's first runs; the whole program's regenerated
+    # points left T: posted again with the points as programmed (QA-11)
+    return _post_planned(src, dst, out_path,
+                         replace(settings, regen=replace(regen, points="original")), dialect,
+                         emit, profile, kept, t0)
+
+
+def _post_planned(src: Path, dst: Path | None, out_path, settings: PostSettings, dialect, emit,
+                  profile, budget, t0: float) -> PostResult:
+    """Read, group, regenerate, emit, verify and write one post whose budget is planned."""
+    from .budget.post import certify
+    from .runs import group_runs
+    from .verify import check_resolution
 
     program = _read(src, settings.read)
     multi = None
@@ -278,6 +271,7 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                           + ((executed.warning,) if executed and executed.warning else ()))),
                       executed=executed, budget=budget,
                       seconds=time.perf_counter() - t0,
+                      predicted=None if ls is None else ls.predicted,
                       notes=multi.notes(settings.regen.points) if multi is not None else ())
 
 
