@@ -73,6 +73,12 @@ def corpus_targets(corpus: dict | None) -> list[tuple[str, bool | None, str]]:
         rows.append(("bear corner-aware --cl-tolerance (regeneration, no budget pilot) <= 10x",
                      r <= 10.0, f"{r:.1f}x ({e['post_s']:.2f} s / {o['post_s']:.2f} s; predicted "
                                 f"{e.get('predicted_out_s')} s)"))
+    if o and e and o.get("cpu_s") and e.get("cpu_s"):
+        # the same ratio on CPU time (user + system of the whole command and its children):
+        # on a shared machine the summary line's wall time carries the other load
+        r = e["cpu_s"] / o["cpu_s"]
+        rows.append(("bear corner-aware --cl-tolerance, whole command CPU <= 10x --points original",
+                     r <= 10.0, f"{r:.1f}x ({e['cpu_s']:.2f} s / {o['cpu_s']:.2f} s CPU)"))
     batch = [v for k, v in corpus.items() if k.startswith("batch of")]
     if batch:
         b = batch[0]
