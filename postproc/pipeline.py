@@ -12,8 +12,9 @@ lines is written to the temporary file and read back by the G-code reader (in
 a child process when ``parallel_verify``: :class:`_RemoteOutput`), and compared
 in lockstep (:func:`postproc.verify.verify_records`) with the input blocks of
 the post's single read, teed after grouping (a run's records are its arrays,
-not one per block; grouping is lossless for the verifier: tests/test_pipeline_tee.py).  Memory is bounded by the
-longest run plus a few chunks, whatever the file length (docs/performance.md).
+not one per block; grouping is lossless for the verifier: tests/test_pipeline_tee.py).
+Memory is bounded by the longest run plus a few chunks, whatever the file length
+(docs/performance.md).
 
 Verification tolerances follow from the output resolution ``h`` (half an X/Y/Z
 step, in mm): positions ``h``; feed half an F step; path distance ``10 h``

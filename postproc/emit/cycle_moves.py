@@ -77,8 +77,9 @@ class _Moves:
 
     def _add(self, b: Block) -> None:
         if len(self.out) >= _MAX_BLOCKS:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"canned cycle {self.b.cycle.code} expands to more than "
-                                  f"{_MAX_BLOCKS} moves", **self.where,
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"canned cycle {self.b.cycle.code} expands to more than "
+                             f"{_MAX_BLOCKS} moves", **self.where,
                              hint="give a larger Q or a smaller repeat count")
         self.out.append(b)
 
@@ -187,16 +188,20 @@ def cycle_moves(b: Block, pos, where: dict, *, orient: str = "M19") -> list[Bloc
     unknown); a located RP501 where the motion cannot be known."""
     code, params, feed = gcode_cycle(b.cycle, b.target, where=where)
     if code not in EXPANDABLE:
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"canned cycle {code} cannot be expanded into moves", **where)
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"canned cycle {code} cannot be expanded into moves", **where)
     if b.modal.plane is not Plane.XY:
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"canned cycle {code} outside G17 cannot be expanded", **where)
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"canned cycle {code} outside G17 cannot be expanded", **where)
     p = dict(params)
     if code == "G87" and not b.modal.absolute:
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "incremental G87 cannot be expanded into moves", **where,
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         "incremental G87 cannot be expanded into moves", **where,
                          hint="post it in absolute mode (G90)")
     r, z, clear = p["R"], p["Z"], float(b.target[2])
     if math.isnan(clear) or math.isnan(float(pos[2])):
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{code} from an unknown Z cannot be expanded into moves", **where,
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"{code} from an unknown Z cannot be expanded into moves", **where,
                          hint="move to a known Z before the cycle")
     reps = int(round(p.get("L", 1.0)))
     x0, y0, cz = float(pos[0]), float(pos[1]), float(pos[2])

@@ -21,12 +21,14 @@ from ..errors import Code, ReposError
 from ..model import MM_PER_INCH, Cycle
 
 #: APT cycle name (with its first modifier) -> G code; a dialect can override it.
-APT_CYCLES = {"DRILL": "G81", "DRILL,DEEP": "G83", "DRILL,BRKCHP": "G73", "DEEP": "G83", "DEEP2": "G83",
+APT_CYCLES = {"DRILL": "G81", "DRILL,DEEP": "G83", "DRILL,BRKCHP": "G73", "DEEP": "G83",
+              "DEEP2": "G83",
               "BRKCHP": "G73", "FACE": "G82", "TAP": "G84", "BORE": "G85", "REAM": "G85"}
 
 
 def gcode_cycle(cycle: Cycle, target, *, input_dialect: object = None, apt_map=None,
-                where: dict | None = None, warn=None) -> tuple[str, list[tuple[str, float]], float | None]:
+                where: dict | None = None, warn=None) -> tuple[str, list[tuple[str, float]],
+                                                               float | None]:
     """``(code, params, feed_mm_min)``: lengths absolute mm, ``P`` in seconds.
 
     ``input_dialect`` is accepted for existing callers and not needed: a model
@@ -39,21 +41,24 @@ def gcode_cycle(cycle: Cycle, target, *, input_dialect: object = None, apt_map=N
     g = table.get(",".join(parts[:2])) or table.get(parts[0]) if parts else None
     where = where or {}
     if g is None:
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"APT cycle {cycle.code} has no G-code cycle", **where,
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"APT cycle {cycle.code} has no G-code cycle", **where,
                          hint="map it with apt_cycles in a --dialect-config file")
     p = {a.upper(): float(v) for a, v in cycle.params}
     unknown = [a for a in p if a not in ("RAPTO", "FEDTO", "MMPM", "IPM", "STEP", "DWELL",
                                          "RTRCTO", "1STPECK", "SUBPECK")]
     if unknown or "FEDTO" not in p:
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"APT cycle {cycle.code} parameters {', '.join(unknown) or '-'} "
-                              "have no known meaning (expected RAPTO, FEDTO, MMPM, STEP, DWELL)",
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"APT cycle {cycle.code} parameters {', '.join(unknown) or '-'} "
+                         "have no known meaning (expected RAPTO, FEDTO, MMPM, STEP, DWELL)",
                          **where, hint="expand the cycle into moves in the CAM system")
     z_top = float(target[2]) - p.get("RTRCTO", p.get("RAPTO", 0.0))
     params = [("R", z_top + p.get("RAPTO", 0.0)), ("Z", z_top - p["FEDTO"])]
     if g in ("G83", "G73"):
         pecks = [p[k] for k in ("STEP", "1STPECK", "SUBPECK") if k in p]
         if not pecks:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"APT cycle {cycle.code} is a peck cycle without STEP",
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"APT cycle {cycle.code} is a peck cycle without STEP",
                              **where)
         if len(set(pecks)) > 1 and warn is not None:
             warn(f"variable peck {'/'.join(f'{v:g}' for v in pecks)} mm written as constant "

@@ -50,7 +50,8 @@ class MotionWords:
             a = "XYZ"[j]
             vv = v / self.scale
             if not -MAX_ABS <= vv <= MAX_ABS:
-                raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{a} value {vv!r} cannot be written", **where)
+                raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                                 f"{a} value {vv!r} cannot be written", **where)
             q = quantize_one(vv, self.axis_dec[j])
             newq[j] = q
             if suppress and pos_q[j] == q:
@@ -59,7 +60,8 @@ class MotionWords:
                 val = q
             else:
                 if self.pos_q[j] is None:
-                    raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"incremental {a} move from an unknown position",
+                    raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                                     f"incremental {a} move from an unknown position",
                                      **where)
                 val = q - self.pos_q[j]
             words.append((a, a + format_scaled(val, self.fmt[a])))
@@ -156,8 +158,9 @@ class MotionWords:
                 words.append((a, a + format_scaled(quantize_one(src[a], self.axis_dec[j]),
                                                    self.fmt[a])))
             else:
-                raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{b.machine_move} {a} word cannot be written: the "
-                                      "position is unknown", **where)
+                raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                                 f"{b.machine_move} {a} word cannot be written: the "
+                                 "position is unknown", **where)
         return words
 
     def _p_word(self, seconds: float) -> str:
@@ -188,8 +191,9 @@ class MotionWords:
         become blocks of their own right after it (``self._more``)."""
         arc = b.arc
         if b.rotary:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"a {arc.turns}-turn helix with rotary axes cannot be "
-                                  f"written in dialect {self.d.name} (no helix turns word)",
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"a {arc.turns}-turn helix with rotary axes cannot be "
+                             f"written in dialect {self.d.name} (no helix turns word)",
                              **where, hint="use --dialect linuxcnc (P turns) or expand the helix "
                                            "in the CAM system")
         i0, i1, n = PLANE_AXES[arc.plane]
@@ -224,7 +228,8 @@ class MotionWords:
         start_mm = list(self.pos_mm)
         i0, i1, n = PLANE_AXES[arc.plane]
         if any(start_q[j] is None for j in (i0, i1)):
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "arc from an unknown start position", **where)
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "arc from an unknown start position",
+                             **where)
         words = []
         plane_code = code_of("plane", arc.plane.value)
         if b.modal.plane is not arc.plane:  # defensive: the plane event normally says it
@@ -253,11 +258,13 @@ class MotionWords:
     def _cycle_words(self, b: Block, absolute: bool, where) -> list[tuple[str, str]]:
         cyc = b.cycle
         if cyc is None:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "canned cycle block without cycle data", **where)
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "canned cycle block without cycle data",
+                             **where)
         c, params, feed = gcode_cycle(cyc, b.target, apt_map=self.d.apt_cycles, where=where,
                                       warn=self.warnings.append)
         if c not in self.d.cycles:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"canned cycle {c} is not a cycle of dialect {self.d.name}",
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"canned cycle {c} is not a cycle of dialect {self.d.name}",
                              **where, hint=f"if the controller runs {c}, add it to cycles in a "
                                            "--dialect-config file; else expand the cycle in the "
                                            "CAM system")
@@ -281,7 +288,8 @@ class MotionWords:
                     words.append((rep, f"{rep}{int(round(val))}"))
                 elif addr in ("R", "Z") and not absolute:
                     if math.isnan(z0):
-                        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "incremental cycle from an unknown Z", **where)
+                        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                                         "incremental cycle from an unknown Z", **where)
                     rel = val - z0 if addr == "R" else val - r_abs
                     words.append((addr, self._num(addr, rel)))
                 elif addr in "ZRQIJK":
@@ -291,7 +299,8 @@ class MotionWords:
             self.cycle_key = key
             self.motion = c
         if not absolute and any(a == "L" and v != 1 for a, v in params):
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "incremental canned cycle with L repeats", **where)
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             "incremental canned cycle with L repeats", **where)
         tgt = b.target
         words += self._axes((tgt[0], tgt[1], math.nan), absolute, where, force=False)
         # after the cycle the tool is at the return plane: Z known to the model

@@ -115,13 +115,15 @@ def tcp_words(dialect, on: bool, tool) -> Event | None:
 
 def _check(items, family, dialect, kin, file) -> None:
     if kin.rtcp and not getattr(dialect, "tcp_on", ""):
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"dialect {dialect.name} has no tool-centre-point (RTCP) mode",
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"dialect {dialect.name} has no tool-centre-point (RTCP) mode",
                          file=file, hint="set tcp_on/tcp_off in a --dialect-config file, or "
                                          "--machine-set kinematics.rtcp=false")
     for b in items:
         if isinstance(b, Block) and b.kind in (Kind.CURVE, Kind.CYCLE) and b.is_motion:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{b.kind.value} moves are not posted through 5-axis "
-                                  "kinematics yet", file=file, line=b.line, source_line=b.text,
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"{b.kind.value} moves are not posted through 5-axis "
+                             "kinematics yet", file=file, line=b.line, source_line=b.text,
                              hint="output the toolpath as GOTO points (linear) in the CAM system")
 
 
@@ -342,8 +344,9 @@ class _Emitter:
 
     def _arc(self, b: Block, k: int) -> None:
         if self.moving[k]:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "a CIRCLE/ whose tool vector changes along it is not posted "
-                                  "through 5-axis kinematics yet", file=self.file, line=b.line,
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             "a CIRCLE/ whose tool vector changes along it is not posted "
+                             "through 5-axis kinematics yet", file=self.file, line=b.line,
                              source_line=b.text)
         arc = b.arc
         if self.kin.rtcp:

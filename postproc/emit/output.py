@@ -207,7 +207,8 @@ def resolve_target(path: str | os.PathLike, force: bool) -> OutputTarget:
     except FileNotFoundError:
         return OutputTarget("file", real, shown)      # new (or a dangling link's target)
     except OSError as exc:
-        raise _fail(Code.OUTPUT_NOT_WRITTEN, shown, f"output cannot be written: {exc.strerror}") from None
+        raise _fail(Code.OUTPUT_NOT_WRITTEN, shown,
+                    f"output cannot be written: {exc.strerror}") from None
     if stat.S_ISREG(st.st_mode):
         if not force:
             raise _fail(Code.OUTPUT_EXISTS, shown, "the output file already exists",
@@ -218,7 +219,8 @@ def resolve_target(path: str | os.PathLike, force: bool) -> OutputTarget:
             raise _fail(Code.OUTPUT_EXISTS, shown, "the output exists and is a device or FIFO",
                         "use --force to write the program into it")
         return OutputTarget("through", shown, shown)
-    what = "a folder" if stat.S_ISDIR(st.st_mode) else "not a regular file, character device or FIFO"
+    what = "a folder" if stat.S_ISDIR(st.st_mode) else \
+        "not a regular file, character device or FIFO"
     raise _fail(Code.OUTPUT_NOT_WRITTEN, shown, f"output cannot be written: it is {what}")
 
 
@@ -260,7 +262,8 @@ def _place_file(tmp: str, real: str, shown: str, force: bool) -> None:
         try:
             os.link(tmp, real)
         except FileExistsError:
-            raise _fail(Code.OUTPUT_EXISTS, shown, "the output file already exists (it appeared while "
+            raise _fail(Code.OUTPUT_EXISTS, shown,
+                        "the output file already exists (it appeared while "
                         "posting)", "use --force to overwrite it") from None
         except OSError as exc:
             if exc.errno not in _NO_LINK:
@@ -268,7 +271,8 @@ def _place_file(tmp: str, real: str, shown: str, force: bool) -> None:
             try:                          # claim the name first: still no clobber
                 os.close(os.open(real, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
             except FileExistsError:
-                raise _fail(Code.OUTPUT_EXISTS, shown, "the output file already exists (it appeared "
+                raise _fail(Code.OUTPUT_EXISTS, shown,
+                            "the output file already exists (it appeared "
                             "while posting)", "use --force to overwrite it") from None
             os.replace(tmp, real)
         else:
@@ -306,7 +310,8 @@ def _write_through(tmp: str, target: OutputTarget) -> None:
     try:
         st = os.fstat(fd)
         if not (stat.S_ISCHR(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
-            raise _fail(Code.OUTPUT_NOT_WRITTEN, target.shown, "output changed type while posting (no longer "
+            raise _fail(Code.OUTPUT_NOT_WRITTEN, target.shown,
+                        "output changed type while posting (no longer "
                         "a device or FIFO); nothing was written")
         _copy_into(tmp, fd)
     finally:
@@ -445,7 +450,8 @@ class AtomicOutput:
                 self._fh.flush()
                 os.fsync(self._fh.fileno())
             except OSError as exc:
-                raise _fail(Code.OUTPUT_NOT_WRITTEN, self.target.shown, f"output could not be written: "
+                raise _fail(Code.OUTPUT_NOT_WRITTEN, self.target.shown,
+                            f"output could not be written: "
                             f"{exc.strerror}", "disk full?" if exc.errno == errno.ENOSPC
                             else None) from None
             finally:

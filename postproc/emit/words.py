@@ -66,7 +66,8 @@ def comment_word(text: str, dialect: "Dialect") -> str:
 
 
 def event_words(e: Event, dialect: "Dialect", *, units: str, smoothing_injected: bool,
-                warn, where: dict, gcode_input: bool = True, source: str = "") -> list[tuple[str, str]]:
+                warn, where: dict, gcode_input: bool = True, source: str = "") -> list[tuple[str,
+                                                                                             str]]:
     """``(address, text)`` words of one event (possibly none).
 
     ``units`` is the output units in force; ``smoothing_injected``: repost is
@@ -102,7 +103,8 @@ def event_words(e: Event, dialect: "Dialect", *, units: str, smoothing_injected:
             return [("M", code(dialect, m)) for m in ms]
         if e.text:
             return [("M", e.text)]
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"coolant mode {e.code!r} has no M code in dialect {dialect.name}",
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"coolant mode {e.code!r} has no M code in dialect {dialect.name}",
                          hint="set coolant_codes in a --dialect-config file", **where)
     if k == "units":
         return [("G", code(dialect, code_of("units", units, "G21")))]
@@ -120,12 +122,14 @@ def event_words(e: Event, dialect: "Dialect", *, units: str, smoothing_injected:
     if k == "length_offset":
         if e.value is None:
             return [("G", code(dialect, code_of("length", "off")))]
-        return [("G", code(dialect, code_of("length", "on"))), ("H", register(dialect, "H", e.value))]
+        return [("G", code(dialect, code_of("length", "on"))), ("H", register(dialect, "H",
+                                                                              e.value))]
     if k == "work_offset":
         parts = str(e.code).split()
         if parts and canon(parts[0]) not in {canon(c) for c in dialect.work_offsets}:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"work offset {e.code} is not a work offset of dialect "
-                                  f"{dialect.name}", **where,
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"work offset {e.code} is not a work offset of dialect "
+                             f"{dialect.name}", **where,
                              hint=f"if the controller has {parts[0]}, add it to work_offsets in "
                                   "a --dialect-config file; else choose another offset in the "
                                   "CAM system")

@@ -57,9 +57,11 @@ class Writer(MotionWords):
         self.s = settings
         self.warnings: list[str] = []
         if settings.units not in UNITS:
-            raise ReposError(Code.INVALID_SETTINGS_VALUE, f"units must be one of {', '.join(UNITS)}")
+            raise ReposError(Code.INVALID_SETTINGS_VALUE,
+                             f"units must be one of {', '.join(UNITS)}")
         if settings.capture is not None and settings.capture_scope not in CAPTURE_SCOPES:
-            raise ReposError(Code.INVALID_SETTINGS_VALUE, f"capture scope must be one of {', '.join(CAPTURE_SCOPES)}")
+            raise ReposError(Code.INVALID_SETTINGS_VALUE,
+                             f"capture scope must be one of {', '.join(CAPTURE_SCOPES)}")
         # capture / smoothing a dialect cannot write: refused at the first feed move,
         # where the block would go (a located error)
         self.order = {ch: i for i, ch in enumerate(dialect.word_order)}
@@ -141,8 +143,9 @@ class Writer(MotionWords):
         if n is None:
             n = d.default_program_number
         if not d.program_number_min <= n <= d.program_number_max:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"program number {n} is outside {d.program_number_min}.."
-                                  f"{d.program_number_max} for dialect {d.name}",
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"program number {n} is outside {d.program_number_min}.."
+                             f"{d.program_number_max} for dialect {d.name}",
                              file=self.info.file, hint="choose one with --program-number")
         return n
 
@@ -243,8 +246,9 @@ class Writer(MotionWords):
         return (d.block_number_start + k * d.block_number_step).tolist()
 
     def _too_long(self, text: str) -> None:
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"block of {len(text)} characters exceeds the dialect's "
-                              f"max_line_length {self.d.max_line_length}",
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"block of {len(text)} characters exceeds the dialect's "
+                         f"max_line_length {self.d.max_line_length}",
                          file="<output>", source_line=text)
 
     # -- units / formats -----------------------------------------------------------------
@@ -268,7 +272,8 @@ class Writer(MotionWords):
     def _num(self, addr: str, value_mm: float, *, length: bool = True, where=None) -> str:
         v = value_mm / self.scale if length else value_mm
         if not math.isfinite(v) or abs(v) > MAX_ABS:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{addr} value {v!r} cannot be written", **(where or {}))
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{addr} value {v!r} cannot be written",
+                             **(where or {}))
         f = self.fmt.get(addr) or self.d.number_format(addr, self.units)
         return addr + format_scaled(quantize_one(v, f.decimals), f)
 
@@ -296,11 +301,13 @@ class Writer(MotionWords):
             self._scope_hooks(b, kinds)
         if b.tool_vector is not None and any(
                 abs(a - c) > 1e-9 for a, c in zip(b.tool_vector, (0.0, 0.0, 1.0))):
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "a tool vector other than (0, 0, 1) needs machine kinematics, "
-                                  "and the machine profile has none", **where,
-                             hint="give a 5-axis machine: --machine gnc62-kmc400u, or --machine-set "
-                                  "kinematics.type=xyzac-trt (docs/kinematics.md); if an APT MSYS/ "
-                                  "flipped the tool axis, --apt-msys keep posts in the MCS")
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             "a tool vector other than (0, 0, 1) needs machine kinematics, "
+                             "and the machine profile has none", **where,
+                             hint="give a 5-axis machine: --machine gnc62-kmc400u, or "
+                                  "--machine-set kinematics.type=xyzac-trt (docs/kinematics.md); "
+                                  "if an APT MSYS/ flipped the tool axis, --apt-msys keep posts "
+                                  "in the MCS")
         words: list[tuple[str, str]] = []
         if b.events and any(e.kind == "opaque" and e.code == "%" for e in b.events):
             # the closing tape mark: a second %, or one after motion
@@ -329,7 +336,8 @@ class Writer(MotionWords):
             return
         is_feed = b.kind in _FEEDS
         if b.kind is Kind.CURVE:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "a NURBS move carrying events cannot be written", **where)
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             "a NURBS move carrying events cannot be written", **where)
         if b.kind is Kind.OTHER and b.modal.motion != self.model_motion and \
                 b.modal.motion in ("G0", "G1", "G2", "G3"):
             words.extend(self._motion_code(b.modal.motion))   # "G00" alone sets the mode
@@ -393,10 +401,12 @@ class Writer(MotionWords):
 
     def _before_feed(self, where: dict) -> None:
         if self.s.smoothing and not self.d.supports_smoothing:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"dialect {self.d.name} has no smoothing codes", **where,
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"dialect {self.d.name} has no smoothing codes", **where,
                              hint="set smoothing_on/smoothing_off in a --dialect-config file")
         if self.s.capture is not None and not self.d.supports_capture:
-            raise ReposError(Code.CAPTURE_UNSUPPORTED, f"dialect {self.d.name} has no capture blocks", **where,
+            raise ReposError(Code.CAPTURE_UNSUPPORTED,
+                             f"dialect {self.d.name} has no capture blocks", **where,
                              hint="use --dialect gnc62, or set capture_on/capture_off "
                                   "in a --dialect-config file")
         if self.s.smoothing and not self.smooth_on:

@@ -22,7 +22,8 @@ def _reader(fmt: str):
     return get_format(fmt).read
 
 
-def read_text(text: str, *, file: str = "<input>", settings: ReadSettings = ReadSettings()) -> Program:
+def read_text(text: str, *, file: str = "<input>",
+              settings: ReadSettings = ReadSettings()) -> Program:
     """Read a program held in a string (tests, stdin)."""
     from .detect import detect_format
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import replace
 from typing import Iterator
 
 from ..errors import Code, ReposError
@@ -59,7 +60,8 @@ def read_apt(stream, *, file: str = "<input>", settings: ReadSettings = ReadSett
     """Read an APT/CL program from a seekable text stream; blocks stream lazily."""
     head = stream.read(8192)
     stream.seek(0)
-    dialect = settings.input_dialect if settings.input_dialect in ("nx", "apt") else detect_dialect(head)
+    dialect = settings.input_dialect if settings.input_dialect in ("nx",
+                                                                   "apt") else detect_dialect(head)
     m = _PARTNO_RE.search(head)
     name = m.group(1).strip() or None if m else None
     info = ProgramInfo(file=file, format="apt", dialect=dialect, program_name=name)
@@ -68,7 +70,8 @@ def read_apt(stream, *, file: str = "<input>", settings: ReadSettings = ReadSett
     # (coordinates stay in the MSYS frame as written).
     msys = settings.apt_msys
     if msys not in MSYS_MODES:
-        raise ReposError(Code.INVALID_SETTINGS_VALUE, f"invalid apt_msys setting {msys!r}", file=file,
+        raise ReposError(Code.INVALID_SETTINGS_VALUE, f"invalid apt_msys setting {msys!r}",
+                         file=file,
                          hint='use "auto", "apply" or "keep"')
     keep_flips = msys == "auto" and flips_only(stream, max_line_length=settings.max_line_length)
     program = Program(info=info)
@@ -109,7 +112,8 @@ class _Reader(CycleStatements, TiltedCircles):
     def error(self, st: Statement, code: int, message: str, col: int = 1,
               hint: str | None = None) -> ReposError:
         line, c, src = locate(st, col)
-        return ReposError(code, message, file=self.file, line=line, col=c, source_line=src, hint=hint)
+        return ReposError(code, message, file=self.file, line=line, col=c, source_line=src,
+                          hint=hint)
 
     def _set(self, **changes) -> None:
         """Replace the modal state; unchanged -> same object, known states interned.
@@ -208,14 +212,15 @@ class _Reader(CycleStatements, TiltedCircles):
             else:
                 b = self._statement(st, p)
             if st.comments and not self._comments_done:
-                b = _with_comments(b, st.comments)
+                b = replace(b, events=(*b.events, *(Event("comment", text=c) for c in st.comments)))
             self._comments_done = False
             if self._before:
                 yield from self._before
                 self._before = []
             yield b
         if count == 0:
-            raise ReposError(Code.NOT_A_PROGRAM, "empty CL file (no APT statements)", file=self.file, line=1, col=1,
+            raise ReposError(Code.NOT_A_PROGRAM, "empty CL file (no APT statements)",
+                             file=self.file, line=1, col=1,
                              hint="an APT/CL file holds statements such as GOTO/x,y,z")
 
     def _goto_fast(self, st: Statement, m) -> Block | None:
@@ -401,7 +406,8 @@ class _Reader(CycleStatements, TiltedCircles):
         else:
             if m.feed_mm_min is None:
                 raise self.error(st, 206, "feed move before any FEDRAT/", 1,
-                                 "precede cutting moves with FEDRAT/f,MMPM or mark rapids with RAPID")
+                                 "precede cutting moves with FEDRAT/f,MMPM or mark rapids "
+                                 "with RAPID")
             kind, motion = Kind.FEED, "G1"
         if m.motion != motion:
             self._set(motion=motion)
@@ -586,13 +592,9 @@ class _Reader(CycleStatements, TiltedCircles):
         a = p.args
         if len(a) != 1 or isinstance(a[0], str) or not 0 <= a[0] <= 1e5:
             raise self.error(st, 207, "DELAY/ takes one time in seconds (0..100000)",
-                             p.cols[0] if p.cols else 1, "DELAY/t,REV (revolutions) is not supported")
+                             p.cols[0] if p.cols else 1,
+                             "DELAY/t,REV (revolutions) is not supported")
         return Block(Kind.DWELL, st.line, st.text, self.modal, self.pos, dwell_s=float(a[0]))
 
 
 _FIELDS = tuple(Modal.__dataclass_fields__)
-
-
-def _with_comments(b: Block, comments) -> Block:
-    from dataclasses import replace
-    return replace(b, events=b.events + tuple(Event("comment", text=c) for c in comments))

@@ -96,7 +96,8 @@ class CycleStatements:
                                       f"{v[2]:.6g}): cycles drill along +Z", 1,
                              "expand the cycle into GOTO/ moves in the CAM system")
         if m.feed_mm_min is None:
-            raise self.error(st, 206, "cycle hole before any FEDRAT/ (and no feed in its CYCLE/)", 1,
+            raise self.error(st, 206, "cycle hole before any FEDRAT/ (and no feed in its CYCLE/)",
+                             1,
                              "give the feed with FEDRAT/ or MMPM,f in the CYCLE/ statement")
         z0 = self.pos[2]
         try:

@@ -118,7 +118,8 @@ def parse_cycle(args: tuple, scale: float, limit_mm: float = 1.0e6) -> CycleSpec
             retract_auto = True
         else:
             retract = length("RTRCTO")
-    pecks = tuple(p for p in (length("STEP"), length("1STPECK"), length("SUBPECK")) if p is not None)
+    pecks = tuple(p for p in (length("STEP"), length("1STPECK"),
+                              length("SUBPECK")) if p is not None)
     dwell = None
     if "DWELL" in kv:
         idx, v = kv["DWELL"]

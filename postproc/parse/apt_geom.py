@@ -5,8 +5,8 @@
   ``O + p_x X + p_y Y + p_z Z`` (``O + R^T p`` with R's rows X, Y, Z); vectors
   rotate without the origin.
 * :func:`circle_arc` -- ``CIRCLE/xc,yc,zc,i,j,k[,r]`` + end point: plane from the
-  axis (+-X, +-Y or +-Z; ``None`` for any other axis), direction from the axis sign (right-hand rule:
-  the tool moves counter-clockwise about (i,j,k); NX CLSF writes the opposite
+  axis (+-X, +-Y or +-Z; ``None`` for any other axis), direction from the axis sign
+  (right-hand rule: the tool moves counter-clockwise about (i,j,k); NX CLSF writes the opposite
   sense, see docs/input-apt.md), radius from the start point, checked against
   the end point and the written radius (RP202).
 * :func:`tilted_arc_points` -- a CIRCLE about any other axis, linearised: with
@@ -49,7 +49,8 @@ class Frame:
         self.origin = origin
         self.x, self.y = x, y
         self.z = _cross(x, y)
-        self.identity = (origin == (0.0, 0.0, 0.0) and x == (1.0, 0.0, 0.0) and y == (0.0, 1.0, 0.0))
+        self.identity = (origin == (0.0, 0.0, 0.0) and x == (1.0, 0.0, 0.0) and y == (0.0, 1.0,
+                                                                                      0.0))
 
     @staticmethod
     def check(x: Vec, y: Vec, tol: float = 1e-4) -> str | None:
@@ -108,7 +109,8 @@ def _check_radii(rs: float, re_: float, radius: float | None) -> None:
         raise ArcError(201, "CIRCLE/ start point lies on the centre (radius 0)")
     tol = arc_radius_tol(rs)
     if abs(re_ - rs) > tol:
-        raise ArcError(202, f"CIRCLE/ end point is {re_:.6g} mm from the centre, start is {rs:.6g} mm",
+        raise ArcError(202,
+                       f"CIRCLE/ end point is {re_:.6g} mm from the centre, start is {rs:.6g} mm",
                        f"tolerance {tol:.3g} mm")
     if radius is not None and abs(radius - rs) > tol:
         raise ArcError(202, f"CIRCLE/ radius {radius:.6g} mm does not match the start point "

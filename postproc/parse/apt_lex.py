@@ -73,9 +73,11 @@ def statements(lines: Iterable[str], *, file: str, max_line_length: int) -> Iter
         lineno += 1
         line = raw.rstrip("\r\n")
         if len(line) > max_line_length:
-            raise ReposError(Code.LINE_TOO_LONG, f"line longer than {max_line_length} characters", file=file,
+            raise ReposError(Code.LINE_TOO_LONG, f"line longer than {max_line_length} characters",
+                             file=file,
                              line=lineno, col=max_line_length + 1,
-                             source_line=line[:200], hint="CL statements are short; is this a CL file?")
+                             source_line=line[:200],
+                             hint="CL statements are short; is this a CL file?")
         if not parts:
             if "$" not in line:
                 if line and not line.isspace():
@@ -110,15 +112,18 @@ def statements(lines: Iterable[str], *, file: str, max_line_length: int) -> Iter
         if comment:
             comments.append(comment)
         if size > max_line_length:
-            raise ReposError(Code.LINE_TOO_LONG, f"continued statement longer than {max_line_length} characters",
+            raise ReposError(Code.LINE_TOO_LONG,
+                             f"continued statement longer than {max_line_length} characters",
                              file=file, line=lineno, col=1, source_line=line[:200])
         if not more:
             stmt = "".join(parts)
-            yield Statement(first, stmt, "" if stmt.isspace() else stmt, tuple(comments), tuple(segs))
+            yield Statement(first, stmt, "" if stmt.isspace() else stmt, tuple(comments),
+                            tuple(segs))
             parts, segs, comments = [], [], []
     if parts:
         last = segs[-1]
-        raise ReposError(Code.MALFORMED_APT, "statement continued with '$' at the end of the file", file=file,
+        raise ReposError(Code.MALFORMED_APT, "statement continued with '$' at the end of the file",
+                         file=file,
                          line=last.line, col=len(last.source), source_line=last.source,
                          hint="a single '$' continues a statement on the next line; "
                               "use '$$' to start a comment")

@@ -61,7 +61,8 @@ def flips_only(stream, *, max_line_length: int = 65536) -> bool:
             head = s[:4].upper()
             if head == "MSYS":
                 p = fast_keyword(s) or _parse(s)
-                if p is not None and len(p.args) == 9 and Frame.check(p.args[3:6], p.args[6:9]) is None:
+                if p is not None and len(p.args) == 9 and Frame.check(p.args[3:6],
+                                                                      p.args[6:9]) is None:
                     any_flip = any_flip or flipped(Frame((0.0, 0.0, 0.0), tuple(p.args[3:6]),
                                                          tuple(p.args[6:9])))
             elif head == "GOTO" or head == "FROM":

@@ -34,7 +34,8 @@ class Parsed:
 
     def __init__(self, rule: str, word: str, args: tuple, cols: tuple[int, ...] | None = (),
                  rest: str = "", match=None):
-        self.rule, self.word, self.args, self._cols, self.rest, self._m = rule, word, args, cols, rest, match
+        self.rule, self.word, self.args = rule, word, args
+        self._cols, self.rest, self._m = cols, rest, match
 
     @property
     def cols(self) -> tuple[int, ...]:
@@ -207,7 +208,8 @@ _POST_RE = re.compile(
     rf"{_WS}([A-Za-z][A-Za-z0-9_]*){_WS}(?:(/){_WS}(?:{_ARG}(?:{_WS},{_WS}{_ARG})*{_WS})?)?\Z")
 _TOKEN_RE = re.compile(r"[^ \t\f,]+")
 _NUM_FULL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
-_WORD_FULL = re.compile(r"(?:[A-Za-z]|[0-9]+(?![eE][+-]?[0-9]+(?![A-Za-z0-9_]))[A-Za-z_])[A-Za-z0-9_]*\Z")
+_WORD_FULL = re.compile(
+    r"(?:[A-Za-z]|[0-9]+(?![eE][+-]?[0-9]+(?![A-Za-z0-9_]))[A-Za-z_])[A-Za-z0-9_]*\Z")
 
 
 def fast_post(stmt: str) -> Parsed | None:
@@ -248,7 +250,8 @@ _NUMSTMT_RE = re.compile(
     rf"{_WS}([A-Za-z]+){_WS}/{_WS}({_NUM[1:-1]}(?:{_WS},{_WS}{_NUM[1:-1]})*){_WS}\Z")
 _NUMTOK_RE = re.compile(r"[^ \t\f,]+")
 _FEDRAT_RE = re.compile(
-    rf"{_WS}FEDRAT{_WS}/{_WS}(?:{_NUM}(?:{_WS},{_WS}(MMPM|IPM|MMPR|IPR))?|(MMPM|IPM|MMPR|IPR){_WS},{_WS}{_NUM}){_WS}\Z",
+    rf"{_WS}FEDRAT{_WS}/{_WS}(?:{_NUM}(?:{_WS},{_WS}(MMPM|IPM|MMPR|IPR))?"
+    rf"|(MMPM|IPM|MMPR|IPR){_WS},{_WS}{_NUM}){_WS}\Z",
     re.I)
 
 

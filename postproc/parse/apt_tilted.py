@@ -35,7 +35,8 @@ class TiltedCircles:
         self._tool_vector(nxt, q)
         if self.modal.tool_vector != before:
             raise self.error(nxt, 501, "the tool vector changes along a CIRCLE/ in a tilted plane",
-                             1, "3+2 arcs keep one tool vector; write the vector before the CIRCLE/")
+                             1,
+                             "3+2 arcs keep one tool vector; write the vector before the CIRCLE/")
         if self.modal.motion != "G1":
             self._set(motion="G1")
         self.pos = end

@@ -70,7 +70,8 @@ def spindle(p: Parsed, m: Modal):
         i += 1
     if code is None:
         raise WordError(0, 207, "SPINDL/ needs a speed, ON or OFF")
-    return [Event("spindle", code, rpm if code != "off" else None)], {"spindle": code, "spindle_rpm": rpm}
+    return [Event("spindle", code, rpm if code != "off" else None)], {"spindle": code,
+                                                                      "spindle_rpm": rpm}
 
 
 _COOLANT = {"FLOOD": "flood", "MIST": "mist", "AIR": "air", "THRU": "through",
@@ -86,7 +87,8 @@ def coolant(p: Parsed, last_on: str):
     elif w in _COOLANT:
         code = _COOLANT[w]
     else:
-        raise WordError(0, 207, f"unknown coolant mode {w}", "use ON, FLOOD, MIST, AIR, THRU or OFF")
+        raise WordError(0, 207, f"unknown coolant mode {w}",
+                        "use ON, FLOOD, MIST, AIR, THRU or OFF")
     return [Event("coolant", code)], {"coolant": code}
 
 

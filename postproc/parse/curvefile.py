@@ -49,18 +49,22 @@ def _err(text: str, file: str, message: str, key: str = "", nth: int = 0, hint: 
     line = _line_of(text, key, nth) if key else 1
     lines = text.splitlines()
     src = lines[line - 1] if 0 < line <= len(lines) else None
-    return ReposError(Code.INVALID_CURVE_FILE, message, file=file, line=line, col=1, source_line=src, hint=hint)
+    return ReposError(Code.INVALID_CURVE_FILE, message, file=file, line=line, col=1,
+                      source_line=src, hint=hint)
 
 
 def _numbers(value, n_expected: int | None, what: str, text: str, file: str, key: str, nth: int,
              max_abs: float) -> list[float]:
     if not isinstance(value, list) or (n_expected is not None and len(value) != n_expected):
-        raise _err(text, file, f"{what} must be a list" + (f" of {n_expected} numbers" if n_expected else ""),
+        raise _err(text, file,
+                   f"{what} must be a list" + (f" of {n_expected} numbers" if n_expected else ""),
                    key, nth)
     out = []
     for v in value:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or abs(v) > max_abs:
-            raise _err(text, file, f"{what} holds {v!r}, not a finite number within {max_abs:g}", key, nth)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                or abs(v) > max_abs:
+            raise _err(text, file, f"{what} holds {v!r}, not a finite number within {max_abs:g}",
+                       key, nth)
         out.append(float(v))
     return out
 
@@ -70,16 +74,19 @@ def parse_curves(text: str, *, file: str = "<input>", settings: ReadSettings = R
     from ..fit.nurbs import make_curve
 
     if len(text) > MAX_BYTES:
-        raise ReposError(Code.INVALID_CURVE_FILE, f"curve file larger than {MAX_BYTES} bytes", file=file)
+        raise ReposError(Code.INVALID_CURVE_FILE, f"curve file larger than {MAX_BYTES} bytes",
+                         file=file)
     try:
         doc = json.loads(text, parse_int=_bounded_int)
     except json.JSONDecodeError as exc:
         lines = text.splitlines()
         src = lines[exc.lineno - 1] if 0 < exc.lineno <= len(lines) else None
-        raise ReposError(Code.INVALID_CURVE_FILE, f"not valid JSON: {exc.msg}", file=file, line=exc.lineno,
+        raise ReposError(Code.INVALID_CURVE_FILE, f"not valid JSON: {exc.msg}", file=file,
+                         line=exc.lineno,
                          col=exc.colno, source_line=src) from None
     except RecursionError:
-        raise ReposError(Code.INVALID_CURVE_FILE, "curve file is nested too deeply (not a geomdl curve file)",
+        raise ReposError(Code.INVALID_CURVE_FILE,
+                         "curve file is nested too deeply (not a geomdl curve file)",
                          file=file, line=1, col=1) from None
     shape = doc.get("shape") if isinstance(doc, dict) else None
     if not isinstance(shape, dict) or shape.get("type") != "curve":
@@ -94,11 +101,14 @@ def parse_curves(text: str, *, file: str = "<input>", settings: ReadSettings = R
             raise _err(text, file, f"curve {i + 1} is not an object", "data")
         deg = c.get("degree")
         if isinstance(deg, bool) or not isinstance(deg, int) or not 1 <= deg <= MAX_DEGREE:
-            raise _err(text, file, f"curve {i + 1}: degree must be an integer 1..{MAX_DEGREE}", "degree", i)
+            raise _err(text, file, f"curve {i + 1}: degree must be an integer 1..{MAX_DEGREE}",
+                       "degree", i)
         cp = c.get("control_points")
         pts_raw = cp.get("points") if isinstance(cp, dict) else None
         if not isinstance(pts_raw, list) or not pts_raw or len(pts_raw) > MAX_CTRLPTS:
-            raise _err(text, file, f"curve {i + 1}: control_points.points must be a list of 1..{MAX_CTRLPTS} points",
+            raise _err(text, file,
+                       f"curve {i + 1}: control_points.points must be a list of "
+                       f"1..{MAX_CTRLPTS} points",
                        "control_points", i)
         dim = len(pts_raw[0]) if isinstance(pts_raw[0], list) else 0
         if dim not in (2, 3):
@@ -130,7 +140,8 @@ def parse_curves(text: str, *, file: str = "<input>", settings: ReadSettings = R
                        "knotvector", i) from None
         feed = c.get("feed_mm_min")
         if feed is not None:
-            feed = _numbers([feed], 1, "feed_mm_min", text, file, "feed_mm_min", 0, settings.max_feed_mm_min)[0]
+            feed = _numbers([feed], 1, "feed_mm_min", text, file, "feed_mm_min", 0,
+                            settings.max_feed_mm_min)[0]
             if feed <= 0:
                 raise _err(text, file, "feed_mm_min must be > 0", "feed_mm_min")
         else:
@@ -139,7 +150,8 @@ def parse_curves(text: str, *, file: str = "<input>", settings: ReadSettings = R
     return out
 
 
-def read_curve(stream: IO[str], *, file: str = "<input>", settings: ReadSettings = ReadSettings()) -> Program:
+def read_curve(stream: IO[str], *, file: str = "<input>",
+               settings: ReadSettings = ReadSettings()) -> Program:
     """Read a geomdl JSON curve file: one :attr:`Kind.CURVE` block per curve."""
     text = stream.read(MAX_BYTES + 1)
     curves = parse_curves(text, file=file, settings=settings)

@@ -55,7 +55,8 @@ def detect_format(head_text: str, file: str = "<input>") -> str:
     registered format (``postproc.parse.formats``) claims a head or votes per line."""
     text = head_text.lstrip("\ufeff \t\r\n\f")
     if not text:
-        raise ReposError(Code.NOT_A_PROGRAM, "input is empty (no program text)", file=file, line=1, col=1,
+        raise ReposError(Code.NOT_A_PROGRAM, "input is empty (no program text)", file=file, line=1,
+                         col=1,
                          hint="check that the CAM system wrote the file completely")
     from .formats import loaded_formats
 
@@ -124,7 +125,8 @@ def _check_bytes(head: bytes, file: str, line0: int = 0) -> str | None:
     if head.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
         return "utf-16"
     if not head.strip():
-        raise ReposError(Code.NOT_A_PROGRAM, "input is empty (no program text)", file=file, line=1, col=1,
+        raise ReposError(Code.NOT_A_PROGRAM, "input is empty (no program text)", file=file, line=1,
+                         col=1,
                          hint="check that the CAM system wrote the file completely")
     nul = head.find(b"\x00")
     if nul >= 0:
@@ -134,7 +136,8 @@ def _check_bytes(head: bytes, file: str, line0: int = 0) -> str | None:
                          hint="repost reads G-code and APT/CL text files")
     control = sum(head.count(bytes([c])) for c in _CONTROL)
     if control > 0.1 * len(head):
-        raise ReposError(Code.NOT_A_PROGRAM, "input is binary, not a program (control bytes)", file=file,
+        raise ReposError(Code.NOT_A_PROGRAM, "input is binary, not a program (control bytes)",
+                         file=file,
                          line=1, col=1, hint="repost reads G-code and APT/CL text files")
     return "utf-8-sig" if head.startswith(codecs.BOM_UTF8) else None
 
@@ -161,12 +164,15 @@ def check_input(path: str | Path) -> None:
                              f"({exc.strerror})", file=name) from None
         if exc.errno in (errno.ENOENT, errno.ENOTDIR):
             raise ReposError(Code.INPUT_NOT_FOUND, "input file not found", file=name) from None
-        raise ReposError(Code.INPUT_UNREADABLE, f"input cannot be read ({exc.strerror})", file=name) from None
+        raise ReposError(Code.INPUT_UNREADABLE, f"input cannot be read ({exc.strerror})",
+                         file=name) from None
     if not stat.S_ISREG(st.st_mode):
-        raise ReposError(Code.INPUT_UNREADABLE, f"input is not a regular file ({_kind(st.st_mode)})", file=name,
+        raise ReposError(Code.INPUT_UNREADABLE,
+                         f"input is not a regular file ({_kind(st.st_mode)})", file=name,
                          hint="repost reads program files; use - to read standard input")
     if not os.access(name, os.R_OK):
-        raise ReposError(Code.INPUT_UNREADABLE, "input cannot be read (Permission denied)", file=name,
+        raise ReposError(Code.INPUT_UNREADABLE, "input cannot be read (Permission denied)",
+                         file=name,
                          hint="check the file's permissions")
 
 
@@ -210,7 +216,8 @@ def open_text(path: str | Path, settings: ReadSettings = ReadSettings()) -> io.T
             codecs.lookup(enc)
         except LookupError:
             raw.close()
-            raise ReposError(Code.NOT_TEXT, f"unknown text encoding {enc!r}", file=str(path)) from None
+            raise ReposError(Code.NOT_TEXT, f"unknown text encoding {enc!r}",
+                             file=str(path)) from None
         try:
             head.decode(enc)
         except UnicodeDecodeError as exc:
@@ -220,5 +227,6 @@ def open_text(path: str | Path, settings: ReadSettings = ReadSettings()) -> io.T
                 col = exc.start - (head.rfind(b"\n", 0, exc.start) + 1) + 1
                 raise ReposError(Code.NOT_TEXT, f"input is not valid {enc} text ({exc.reason})",
                                  file=str(path), line=line, col=col,
-                                 hint="use --encoding auto to read other bytes as Latin-1") from None
+                                 hint="use --encoding auto to read other bytes as "
+                                      "Latin-1") from None
     return io.TextIOWrapper(raw, encoding=enc, errors=errors, newline="")

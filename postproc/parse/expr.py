@@ -94,10 +94,12 @@ class Params:
 
 def _index(idx: float, col: int) -> int:
     if not math.isfinite(idx) or not 1 <= idx <= MAX_PARAM_INDEX + 1:   # '#999...9' is inf
-        raise ExprError(107, f"parameter number {idx:g} is not an integer in 1..{MAX_PARAM_INDEX}", col)
+        raise ExprError(107, f"parameter number {idx:g} is not an integer in 1..{MAX_PARAM_INDEX}",
+                        col)
     i = int(round(idx))
     if abs(idx - i) > 1e-6 or not 1 <= i <= MAX_PARAM_INDEX:
-        raise ExprError(107, f"parameter number {idx:g} is not an integer in 1..{MAX_PARAM_INDEX}", col)
+        raise ExprError(107, f"parameter number {idx:g} is not an integer in 1..{MAX_PARAM_INDEX}",
+                        col)
     return i
 
 

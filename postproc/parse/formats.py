@@ -34,7 +34,8 @@ APT_LINE = re.compile(r"^\s*(\$\$|[A-Z][A-Z0-9_\- ]*\s*/|"
                       r"(PARTNO|PPRINT|INSERT|TPRINT|RAPID|MULTAX|END|FINI|STOP|OPSTOP|"
                       r"END-OF-PATH|NOPOST|REMARK|CLEARP|REWIND|MACHIN|UNITS|SPINDL|COOLNT|"
                       r"CUTCOM|CYCLE|LOADTL|FEDRAT|GOTO|CIRCLE)\b)", re.IGNORECASE)
-#: a line of G-code: a word address (``N10``, ``G1``, ``X-1.5``, ``#1=``, ``/``, ``O1234``, ``:1234``)
+#: a line of G-code: a word address (``N10``, ``G1``, ``X-1.5``, ``#1=``, ``/``, ``O1234``,
+#: ``:1234``)
 GCODE_LINE = re.compile(r"^\s*(/\s*)?([A-Za-z]\s*[-+]?(\d|\.\d)|#|:\d|\[)")
 
 __all__ = ["GROUP", "InputFormat", "FormatPluginWarning", "format_names", "get_format",
@@ -137,7 +138,8 @@ def get_format(name: str) -> InputFormat:
     try:
         cls = reg.load(name)
     except ReposError as exc:
-        raise ReposError(Code.NOT_A_PROGRAM, f"unknown input format {name!r}", hint=exc.hint) from None
+        raise ReposError(Code.NOT_A_PROGRAM, f"unknown input format {name!r}",
+                         hint=exc.hint) from None
     if cls is None:
         raise ReposError(Code.FORMAT_PLUGIN_ERROR, reg.problems[name])
     return cls()

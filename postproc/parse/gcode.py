@@ -65,7 +65,8 @@ def _program_number(head: str, file: str = "<input>") -> tuple[int | None, str |
     name = m.group(2).strip() if m.group(2) else None
     if len(m.group(1)) > 9:        # beyond any controller (and int()'s 4300-digit limit)
         line = head.count("\n", 0, m.start(1)) + 1
-        raise ReposError(Code.NUMBER_OUT_OF_RANGE, f"program number of {len(m.group(1))} digits is out of range",
+        raise ReposError(Code.NUMBER_OUT_OF_RANGE,
+                         f"program number of {len(m.group(1))} digits is out of range",
                          file=file, line=line, col=m.start(1) - head.rfind("\n", 0, m.start(1)),
                          source_line=head.splitlines()[line - 1] if head else None)
     return int(m.group(1)), name or None
@@ -103,7 +104,8 @@ def _line_blocks(program: Program, lines, file: str, settings: ReadSettings,
     max_len = settings.max_line_length
     for n, text in lines:
         if len(text) > max_len:
-            raise ReposError(Code.LINE_TOO_LONG, f"line is longer than {max_len} characters", file=file,
+            raise ReposError(Code.LINE_TOO_LONG, f"line is longer than {max_len} characters",
+                             file=file,
                              line=n, col=max_len + 1, source_line=text[:200],
                              hint="raise ReadSettings.max_line_length if this is intended")
         if "\x00" in text:

@@ -82,5 +82,6 @@ def check_radii(start, end, center, plane_axes, tol_abs_mm: float, tol_rel: floa
     diff = abs(r1 - r2)
     if diff > tol_abs_mm and diff > tol_rel * r1:
         raise ArcError(202, f"arc start radius {r1:.6g} mm and end radius {r2:.6g} mm differ "
-                            f"by {diff:.6g} mm", hint="check the I/J/K centre offsets and G90.1/G91.1")
+                            f"by {diff:.6g} mm",
+                       hint="check the I/J/K centre offsets and G90.1/G91.1")
     return r1

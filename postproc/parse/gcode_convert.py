@@ -26,7 +26,6 @@ from .gcode_codes import (CYCLES, M_CONTROL, M_COOLANT, M_END, M_SPINDLE, M_STOP
 NAN = math.nan
 AXES = (("X", 0), ("Y", 1), ("Z", 2))
 _KIND = {"G0": Kind.RAPID, "G1": Kind.FEED, "G2": Kind.ARC, "G3": Kind.ARC}
-_PLANES = {"XY": Plane.XY, "ZX": Plane.ZX, "YZ": Plane.YZ}
 _MAX_OTHER = 1.0e9
 _CYCLE_HINTS = {"G74": "G74 is left-hand tapping on Fanuc and LinuxCNC: --input-dialect fanuc "
                        "or linuxcnc",
@@ -225,7 +224,7 @@ class Converters:
             GROUPS.get(grp, Converters._g_event)(self, c, name, i)
 
     def _g_plane(self, c: Line, name: str, i: int) -> None:
-        c.ch["plane"] = _PLANES[MODAL[name][1]]
+        c.ch["plane"] = Plane(MODAL[name][1])   # the vocabulary table's value
         c.ev[i] = Event("plane", code=MODAL[name][1])
 
     def _g_units(self, c: Line, name: str, i: int) -> None:

@@ -91,7 +91,9 @@ def _message(code: int, exc: UnexpectedInput, line: str) -> str:
         return f"malformed number near {near!r}"
     if code == 107:
         return f"expression error near {near!r}"
-    return f"unexpected character {near[:1]!r}" if near != "end of line" else "unexpected end of line"
+    if near == "end of line":
+        return "unexpected end of line"
+    return f"unexpected character {near[:1]!r}"
 
 
 def parse_tree(text: str, *, file: str, line: int) -> Tree:
@@ -174,7 +176,8 @@ def parse_line(text: str, params: Params, *, file: str, line: int, max_depth: in
     assignments are returned as segments (the interpreter applies them after).
     """
     if bracket_depth(text) > max_depth:
-        raise ReposError(Code.EXPRESSION_TOO_DEEP, f"expression brackets nested deeper than {max_depth}", file=file,
+        raise ReposError(Code.EXPRESSION_TOO_DEEP,
+                         f"expression brackets nested deeper than {max_depth}", file=file,
                          line=line, col=text.find("[") + 1, source_line=text,
                          hint="raise ReadSettings.max_expression_depth if this is intended")
     tree = parse_tree(text, file=file, line=line)

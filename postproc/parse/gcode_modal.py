@@ -332,7 +332,8 @@ class GcodeInterpreter(Converters):
                 offsets[L] = self._num(words[L][0] * scale, words[L][2], L, self.max_abs)
         normal_letter = arcs.OFFSET_LETTER[an]
         if offsets.get(normal_letter, 0.0) != 0.0:
-            raise LineError(207, f"{normal_letter} is not a centre offset in the {plane.value} plane",
+            raise LineError(207,
+                            f"{normal_letter} is not a centre offset in the {plane.value} plane",
                             words[normal_letter][2], hint="select the arc plane with G17/G18/G19")
         offsets.pop(normal_letter, None)
         turns = 1
@@ -361,7 +362,8 @@ class GcodeInterpreter(Converters):
     def _cycle(self, mname, words, used, scale, absolute, pos, m0, ch, line):
         plane = ch.get("plane", m0.plane)
         if plane is not Plane.XY:
-            raise LineError(110, f"canned cycle {mname} outside the G17 (XY) plane is not supported",
+            raise LineError(110,
+                            f"canned cycle {mname} outside the G17 (XY) plane is not supported",
                             words[next(iter(words))][2])
         retract = ch.get("cycle_return", m0.cycle_return)
         for L in ("R", "Z", "Q", "P"):

@@ -29,8 +29,11 @@ class ReadSettings:
     max_feed_mm_min: float = 1.0e7
     strict_lark: bool = False           # True: every line through the Lark grammar (no fast path)
     default_feed_mm_min: float | None = None   # feed of curve files without "feed_mm_min" (--feed)
-    apt_msys: str = "auto"              # APT MSYS/: "auto" | "apply" (to the program frame) | "keep" (as written, MCS)
+    #: APT MSYS/: "auto" | "apply" (to the program frame) | "keep" (as written, MCS)
+    apt_msys: str = "auto"
     max_shapes: int = 4096              # line shapes cached by the G-code fast path
-    arc_chord_tol_mm: float = 0.01      # APT CIRCLE/ in a tilted plane -> chords within this (--tolerance)
+    #: APT CIRCLE/ in a tilted plane -> chords within this (--tolerance)
+    arc_chord_tol_mm: float = 0.01
     arc_radius_tol_mm: float = 0.005    # |start radius - end radius| allowed (RP202) ...
-    arc_radius_tol_rel: float = 0.001   # ... or relative to the start radius (LinuxCNC spiral tolerance)
+    #: ... or relative to the start radius (LinuxCNC spiral tolerance)
+    arc_radius_tol_rel: float = 0.001

@@ -223,24 +223,28 @@ def records(items: Iterable[Item], *, file: str = "<output>", **kw) -> Iterator[
             if not used and first_feed:
                 line, bad = first_feed, "a feed move before the capture start"
             if bad:
-                raise ReposError(Code.VERIFY_FAILED, f"capture blocks: {bad}", file=file, line=line, col=1)
+                raise ReposError(Code.VERIFY_FAILED, f"capture blocks: {bad}", file=file,
+                                 line=line, col=1)
             open_, need_feed, used = what == "on", what == "on", True
             continue
         if kind == FEED and len(r[1]):
             if not open_ and used:
-                raise ReposError(Code.VERIFY_FAILED, "capture blocks: a feed move outside the capture",
+                raise ReposError(Code.VERIFY_FAILED,
+                                 "capture blocks: a feed move outside the capture",
                                  file=file, line=int(r[1].line[0]), col=1)
             first_feed = first_feed or int(r[1].line[0])
             need_feed = False
         elif kind == CYCLE:
             need_feed = False               # cutting too (outside a run-scope capture)
         elif kind == RAPID and need_feed:
-            raise ReposError(Code.VERIFY_FAILED, "capture blocks: the capture starts before a rapid, not at "
-                                  "a feed move or cycle", file=file, line=r[2], col=1)
+            raise ReposError(Code.VERIFY_FAILED,
+                             "capture blocks: the capture starts before a rapid, not at "
+                             "a feed move or cycle", file=file, line=r[2], col=1)
         last = kind
         yield r
     if open_:
-        raise ReposError(Code.VERIFY_FAILED, "capture blocks: the capture is never ended", file=file)
+        raise ReposError(Code.VERIFY_FAILED, "capture blocks: the capture is never ended",
+                         file=file)
 
 
 def _records(items: Iterable[Item], *, ignore_kinds=("program_number",), ignore_codes=(),
@@ -249,7 +253,8 @@ def _records(items: Iterable[Item], *, ignore_kinds=("program_number",), ignore_
     """Stream ``items`` once, yielding the records of the module docstring.
 
     ``input_dialect`` is accepted for existing callers and not needed (readers give
-    cycle ``P`` in seconds whatever the dialect); NURBS moves are sampled into chords within ``curve_tol_mm``.
+    cycle ``P`` in seconds whatever the dialect); NURBS moves are sampled into chords
+    within ``curve_tol_mm``.
     ``expand_cycles_for``: the output dialect; a cycle it lacks is recorded as
     the moves its writer expands it into (:func:`expand_cycles_for_output`).
     """
