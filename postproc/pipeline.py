@@ -172,20 +172,20 @@ from .pipeline_verify import (_LineStream, _Lockstep, _RemoteOutput,  # noqa: F4
 
 
 
-def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings) -> PostResult:
-    """Post one file (module docstring); raises :class:`ReposError` on any failure."""
+def _prepare(src: Path, dst: Path | None, settings: PostSettings):
+    """Everything checked and resolved before reading: the input, the target (RP503 /
+    RP504 before any work), the dialect, the emit settings, the machine profile and
+    the tolerance budget (``postproc.budget.post.plan``)."""
+    from .budget.post import plan
     from .dialects import get_dialect
-    from .runs import group_runs
+    from .verify import check_resolution
 
-    t0 = time.perf_counter()
-    src = Path(in_path)
-    dst = Path(out_path) if str(out_path) != "-" else None
     check_input(src)
     if dst is not None:
         if not settings.force and _same_file(src, dst):
             raise ReposError(Code.OUTPUT_EXISTS, "the output is the input file", file=str(dst),
                              hint="choose another -o, or --force to replace the input")
-        resolve_target(dst, settings.force)      # RP503 / RP504 before any work
+        resolve_target(dst, settings.force)
     check_dump_dir(settings.regen.dump_curves_dir)
     dialect = get_dialect(settings.dialect, settings.dialect_config)
     emit = settings.emit
@@ -193,19 +193,45 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
         from .dialects.checks import check_capture
 
         emit = replace(emit, capture=check_capture(dialect, emit.capture))
-    from .verify import check_resolution
-
     if emit.units != "input":           # else when the first block has set the units
         check_resolution(dialect, settings.regen, (emit.units,), settings.dialect_config)
     profile = load_machine(settings.machine, settings.machine_set, dialect=dialect,
                            needed=settings.regen.points != "original")
     if emit.blend_tolerance_mm is None and dialect.blend and profile is not None:
         emit = replace(emit, blend_tolerance_mm=float(profile.corner_tolerance_mm))
-    from .budget.post import certify, plan
-
     regen, emit, profile, budget = plan(src, settings, dialect, emit, profile)
-    settings = replace(settings, regen=regen)
+    return replace(settings, regen=regen), dialect, emit, profile, budget
 
+
+def _item_stream(program, settings: PostSettings, profile, multi, ls, counts_in: list[int]):
+    """read -> group -> [the verifier's fork] -> [regenerate]: the items the dialect emits."""
+    from .runs import group_runs
+
+    items: Iterable[Item] = group_runs(program.items, counts=counts_in)
+    if multi is not None:       # 5-axis: posted through kinematics, regeneration passes
+        items, counts_in[:] = multi.items, multi.counts
+    if ls is not None:          # the verifier's copy of the input, as grouped runs
+        items, ls.input = fork(items)
+    if settings.regen.points != "original" and multi is None:
+        if settings.jobs > 1:
+            items = parallel_regen(items, settings.regen, profile, settings.jobs)
+        else:
+            from .regen import process
+
+            items = process(items, settings.regen, profile)
+    return items
+
+
+def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings) -> PostResult:
+    """Post one file (module docstring); raises :class:`ReposError` on any failure."""
+    from .budget.post import certify
+    from .emit.writer import Emission
+    from .verify import check_resolution
+
+    t0 = time.perf_counter()
+    src = Path(in_path)
+    dst = Path(out_path) if str(out_path) != "-" else None
+    settings, dialect, emit, profile, budget = _prepare(src, dst, settings)
     program = _read(src, settings.read)
     multi = None
     if profile is not None and profile.kinematics.has_rotary:   # 5-axis branch (issue 13)
@@ -213,25 +239,12 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
 
         multi = pipeline_multiaxis.prepare(program, profile, dialect,
                                            tolerance_mm=settings.regen.tolerance_mm)
-    from .emit.writer import Emission
-
     executed = None
     with AtomicOutput(dst or "-", newline=dialect.newline, force=settings.force) as out:
         ls = _Lockstep(out) if settings.verify and multi is None else None
         counts_in = [0, 0]          # blocks, motion blocks (counted by group_runs)
         cout = _Count()
-        items: Iterable[Item] = group_runs(program.items, counts=counts_in)
-        if multi is not None:       # 5-axis: posted through kinematics, regeneration passes
-            items, counts_in[:] = multi.items, multi.counts
-        if ls is not None:          # the verifier's copy of the input, as grouped runs
-            items, ls.input = fork(items)
-        if settings.regen.points != "original" and multi is None:
-            if settings.jobs > 1:
-                items = parallel_regen(items, settings.regen, profile, settings.jobs)
-            else:
-                from .regen import process
-
-                items = process(items, settings.regen, profile)
+        items = _item_stream(program, settings, profile, multi, ls, counts_in)
         # the dialect's own emit (a plugin may override it); plain lines are wrapped
         writer = Emission.of(dialect.emit(program.info, cout.items_out(items), emit),
                              units="inch" if emit.units == "inch" else "mm")
@@ -252,7 +265,7 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                                                 "the check")
             if budget is not None or settings.regen.points != "original":
                 executed = certify(src, out.temp_path, settings, emit, profile, report, budget,
-                                   slack_mm=_slack_mm(dialect, writer))
+                                   slack_mm=3 ** 0.5 * dialect.resolution_mm("mm"))
         check_resolution(dialect, settings.regen, tuple(getattr(writer, "units_seen", ())),
                          settings.dialect_config)
         out.commit()
@@ -263,14 +276,7 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                       verified=report is not None, report=report,
                       warnings=tuple(dict.fromkeys(
                           tuple(writer.warnings) + tuple(program.warnings)
-                          + ((budget.warning,) if budget and budget.warning else ())
-                          + ((executed.warning,) if executed and executed.warning else ()))),
+                          + ((budget.warning,) if budget and budget.warning else ()))),
                       executed=executed, budget=budget,
                       seconds=time.perf_counter() - t0,
                       notes=multi.notes(settings.regen.points) if multi is not None else ())
-
-
-def _slack_mm(dialect, writer) -> float:
-    """Rounding of any posted point: the half-diagonal of the coarsest unit written."""
-    units = tuple(getattr(writer, "units_seen", ())) or ("mm",)
-    return 3 ** 0.5 * max(dialect.resolution_mm(u) for u in units)

@@ -65,55 +65,53 @@ def comment_word(text: str, dialect: "Dialect") -> str:
     return f"; {t}" if dialect.comment_style == "semicolon" else f"({t})"
 
 
+Words = list[tuple[str, str]]
+
+#: events that set one modal group: kind -> (vocabulary group, the code when unknown);
+#: ``units`` is written in the output units in force, the others as the event says
+_MODAL_EVENTS = {"units": ("units", "G21"), "distance": ("distance", "G90"),
+                 "plane": ("plane", "G17"), "feed_mode": ("feed_mode", "G94")}
+
+
 def event_words(e: Event, dialect: "Dialect", *, units: str, smoothing_injected: bool,
-                warn, where: dict, gcode_input: bool = True, source: str = "") -> list[tuple[str,
-                                                                                             str]]:
+                warn, where: dict, gcode_input: bool = True, source: str = "") -> Words:
     """``(address, text)`` words of one event (possibly none).
 
     ``units`` is the output units in force; ``smoothing_injected``: repost is
     writing its own smoothing blocks, so source smoothing events are dropped.
-    ``warn(msg)`` records a lossy translation; ``where`` locates errors.
+    ``warn(msg)`` records a lossy translation; ``where`` locates errors.  The G codes
+    of modal states come from the one vocabulary table (``parse.gcode_codes.code_of``).
     """
     k = e.kind
-    if k == "comment":
-        return [(COMMENT, comment_word(e.text, dialect))] if dialect.keep_comments else []
+    if k in _MODAL_EVENTS:
+        group, default = _MODAL_EVENTS[k]
+        return [("G", code(dialect, code_of(group, units if k == "units" else e.code,
+                                            default)))]
     if k in ("program_number", "block_delete"):
         return []                                      # header / the "/" prefix
+    if k in ("comment", "opaque"):
+        return _comment_words(e, dialect, gcode_input)
+    if k == "spindle":
+        return _spindle_words(e, dialect, gcode_input, source)
+    if k in ("coolant", "work_offset"):
+        return (_coolant_words if k == "coolant" else _work_offset_words)(e, dialect, where)
+    if k == "smoothing":
+        return _smoothing_words(e, dialect, smoothing_injected, warn)
+    words = _simple_words(e, dialect)
+    if words is None:
+        warn(f"event {k!r} has no G-code form; written as a comment")
+        return [(COMMENT, comment_word(f"{k} {e.code} {e.text}".strip(), dialect))]
+    return words
+
+
+def _simple_words(e: Event, dialect: "Dialect") -> Words | None:
+    """The words of an event written from its own fields (None: a kind without them)."""
+    k = e.kind
     if k == "tool_change":                              # "M6" alone: the preselected tool
         m6 = ("M", code(dialect, dialect.tool_change_code))
         return [("T", f"T{int(e.value)}"), m6] if e.value is not None else [m6]
     if k == "tool_select":
         return [("T", f"T{int(e.value)}")] if e.value is not None else []
-    if k == "spindle":
-        # G-code input: write what the source block wrote (an S word, an M3/M4/M5, or
-        # both); the event alone cannot tell "S5000" from "S5000 M5" when stopped
-        src = _COMMENTS.sub(" ", source) if gcode_input and source else None
-        want_s = (src is None and e.code != "off") or (src is not None and _S_WORD.search(src))
-        want_m = src is None or _SPINDLE_M.search(src)
-        words = []
-        if e.value is not None and want_s:
-            words.append(("S", f"S{int(round(float(e.value)))}"))
-        if e.code in dialect.spindle_codes and want_m:
-            words.append(("M", code(dialect, dialect.spindle_codes[e.code])))
-        return words
-    if k == "coolant":
-        parts = str(e.code).split("+")                 # "flood+mist": M8 M7 in one block
-        ms = [dialect.coolant_codes.get(p) for p in parts]
-        if all(ms):
-            return [("M", code(dialect, m)) for m in ms]
-        if e.text:
-            return [("M", e.text)]
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
-                         f"coolant mode {e.code!r} has no M code in dialect {dialect.name}",
-                         hint="set coolant_codes in a --dialect-config file", **where)
-    if k == "units":
-        return [("G", code(dialect, code_of("units", units, "G21")))]
-    if k == "distance":
-        return [("G", code(dialect, code_of("distance", e.code, "G90")))]
-    if k == "plane":
-        return [("G", code(dialect, code_of("plane", e.code, "G17")))]
-    if k == "feed_mode":
-        return [("G", code(dialect, code_of("feed_mode", e.code, "G94")))]
     if k == "cutter_comp":
         words = [("G", code(dialect, code_of("cutter_comp", e.code, "G40")))]
         if e.code != "off" and e.value is not None:
@@ -122,27 +120,8 @@ def event_words(e: Event, dialect: "Dialect", *, units: str, smoothing_injected:
     if k == "length_offset":
         if e.value is None:
             return [("G", code(dialect, code_of("length", "off")))]
-        return [("G", code(dialect, code_of("length", "on"))), ("H", register(dialect, "H",
-                                                                              e.value))]
-    if k == "work_offset":
-        parts = str(e.code).split()
-        if parts and canon(parts[0]) not in {canon(c) for c in dialect.work_offsets}:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
-                             f"work offset {e.code} is not a work offset of dialect "
-                             f"{dialect.name}", **where,
-                             hint=f"if the controller has {parts[0]}, add it to work_offsets in "
-                                  "a --dialect-config file; else choose another offset in the "
-                                  "CAM system")
-        return [("G", w if i else code(dialect, w)) for i, w in enumerate(parts)]
-    if k == "smoothing":
-        if smoothing_injected:
-            return []
-        text = dialect.smoothing_on if e.code == "on" else dialect.smoothing_off
-        if text:
-            return [("G", text)]
-        warn(f"smoothing {e.code} ({e.text or 'source'}) dropped: dialect {dialect.name} "
-             "has no smoothing codes")
-        return []
+        return [("G", code(dialect, code_of("length", "on"))),
+                ("H", register(dialect, "H", e.value))]
     if k == "stop":
         return [("M", code(dialect, e.code or "M0"))]
     if k == "program_end":
@@ -151,19 +130,69 @@ def event_words(e: Event, dialect: "Dialect", *, units: str, smoothing_injected:
         return [("M", code(dialect, c))] if c else []
     if k == "cycle_off":
         return [("G", code(dialect, "G80"))]
-    if k == "param":
-        return [("#", e.text)]
-    if k == "gcode":
-        return [("G", e.text or e.code)]
-    if k == "mcode":
-        return [("M", e.text or e.code)]
-    if k == "opaque":
+    if k in ("param", "gcode", "mcode"):
+        return [({"param": "#", "gcode": "G", "mcode": "M"}[k],
+                 e.text if k == "param" else e.text or e.code)]
+    return None
+
+
+def _comment_words(e: Event, dialect: "Dialect", gcode_input: bool) -> Words:
+    """A comment, or an ``opaque`` event: dropped ``%`` tape marks (the dialect writes
+    its own), verbatim APT ``INSERT`` text (``apt_insert = "verbatim"``) and unknown
+    one-letter words of G-code input, else a comment."""
+    if e.kind == "opaque":
         if e.code == "%":
-            return []                                      # tape marks: the dialect's header
+            return []
         if (e.code.upper() == "INSERT" and dialect.apt_insert == "verbatim") or (
                 gcode_input and len(e.code) == 1):
-            return [("?", e.text)]                         # verbatim: INSERT text, unknown words
             return [("?", e.text)]
-        return [(COMMENT, comment_word(e.text, dialect))] if dialect.keep_comments else []
-    warn(f"event {k!r} has no G-code form; written as a comment")
-    return [(COMMENT, comment_word(f"{k} {e.code} {e.text}".strip(), dialect))]
+    return [(COMMENT, comment_word(e.text, dialect))] if dialect.keep_comments else []
+
+
+def _spindle_words(e: Event, dialect: "Dialect", gcode_input: bool, source: str) -> Words:
+    """G-code input: what the source block wrote (an S word, an M3/M4/M5, or both); the
+    event alone cannot tell ``S5000`` from ``S5000 M5`` when stopped."""
+    src = _COMMENTS.sub(" ", source) if gcode_input and source else None
+    want_s = (src is None and e.code != "off") or (src is not None and _S_WORD.search(src))
+    want_m = src is None or _SPINDLE_M.search(src)
+    words = []
+    if e.value is not None and want_s:
+        words.append(("S", f"S{int(round(float(e.value)))}"))
+    if e.code in dialect.spindle_codes and want_m:
+        words.append(("M", code(dialect, dialect.spindle_codes[e.code])))
+    return words
+
+
+def _coolant_words(e: Event, dialect: "Dialect", where: dict) -> Words:
+    parts = str(e.code).split("+")                 # "flood+mist": M8 M7 in one block
+    ms = [dialect.coolant_codes.get(p) for p in parts]
+    if all(ms):
+        return [("M", code(dialect, m)) for m in ms]
+    if e.text:
+        return [("M", e.text)]
+    raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                     f"coolant mode {e.code!r} has no M code in dialect {dialect.name}",
+                     hint="set coolant_codes in a --dialect-config file", **where)
+
+
+def _work_offset_words(e: Event, dialect: "Dialect", where: dict) -> Words:
+    parts = str(e.code).split()
+    if parts and canon(parts[0]) not in {canon(c) for c in dialect.work_offsets}:
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"work offset {e.code} is not a work offset of dialect "
+                         f"{dialect.name}", **where,
+                         hint=f"if the controller has {parts[0]}, add it to work_offsets in "
+                              "a --dialect-config file; else choose another offset in the "
+                              "CAM system")
+    return [("G", w if i else code(dialect, w)) for i, w in enumerate(parts)]
+
+
+def _smoothing_words(e: Event, dialect: "Dialect", smoothing_injected: bool, warn) -> Words:
+    if smoothing_injected:
+        return []
+    text = dialect.smoothing_on if e.code == "on" else dialect.smoothing_off
+    if text:
+        return [("G", text)]
+    warn(f"smoothing {e.code} ({e.text or 'source'}) dropped: dialect {dialect.name} "
+         "has no smoothing codes")
+    return []

@@ -288,6 +288,7 @@ class Writer(MotionWords):
         return {"file": self.info.file, "line": b.line, "source_line": b.text}
 
     def _block(self, b: Block) -> None:
+        """One source block: its events' words, then its motion's (:mod:`.motion`)."""
         where = self._where(b)
         units = self.s.units if self.s.units != "input" else b.modal.units
         self._f_units = None
@@ -308,36 +309,13 @@ class Writer(MotionWords):
                                   "--machine-set kinematics.type=xyzac-trt (docs/kinematics.md); "
                                   "if an APT MSYS/ flipped the tool axis, --apt-msys keep posts "
                                   "in the MCS")
-        words: list[tuple[str, str]] = []
-        if b.events and any(e.kind == "opaque" and e.code == "%" for e in b.events):
-            # the closing tape mark: a second %, or one after motion
-            if self.tape_marks or self.points_out:
-                self._tape_end()
-            self.tape_marks += 1
-        for e in b.events:
-            words.extend(event_words(e, self.d, units=self.units,
-                                     smoothing_injected=self.s.smoothing,
-                                     warn=self.warnings.append, where=where,
-                                     gcode_input=self.gcode_text,
-                                     source=b.text))
-            if e.kind == "program_end":
-                self.end_seen = True
-            elif e.kind == "cycle_off":
-                self.cycle_key = None
-                self.motion = None
-            elif e.kind == "feed_mode":
-                self.feed_q = None                    # F is restated after G93 / G94
-            elif e.kind == "gcode" and canon(e.code) in ("G98", "G99"):
-                self.retract = canon(e.code)          # the source wrote its retract mode
-            elif e.kind == "gcode" and canon(e.code) in ("G90.1", "G91.1"):
-                self.arc_absolute = canon(e.code) == "G90.1"   # the I J K the source set
-        if b.kind is Kind.CURVE and not b.events:
+        words = self._event_words(b, where) if b.events else []
+        if b.kind is Kind.CURVE:
+            if b.events:
+                raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                                 "a NURBS move carrying events cannot be written", **where)
             self._curve_words(b, where)
             return
-        is_feed = b.kind in _FEEDS
-        if b.kind is Kind.CURVE:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
-                             "a NURBS move carrying events cannot be written", **where)
         if b.kind is Kind.OTHER and b.modal.motion != self.model_motion and \
                 b.modal.motion in ("G0", "G1", "G2", "G3"):
             words.extend(self._motion_code(b.modal.motion))   # "G00" alone sets the mode
@@ -353,8 +331,39 @@ class Writer(MotionWords):
                 words.insert(0, mw[0])
                 mw = mw[1:]
             words.extend(mw)
-        if not words:
-            return
+        if words:
+            self._put_words(b, words, kinds, where)
+
+    def _event_words(self, b: Block, where: dict) -> list[tuple[str, str]]:
+        """The words of a block's events (:func:`.words.event_words`), and the writer
+        state they change (program end seen, cycle, feed mode, retract, arc centres)."""
+        words: list[tuple[str, str]] = []
+        if any(e.kind == "opaque" and e.code == "%" for e in b.events):
+            # the closing tape mark: a second %, or one after motion
+            if self.tape_marks or self.points_out:
+                self._tape_end()
+            self.tape_marks += 1
+        for e in b.events:
+            words.extend(event_words(e, self.d, units=self.units,
+                                     smoothing_injected=self.s.smoothing,
+                                     warn=self.warnings.append, where=where,
+                                     gcode_input=self.gcode_text, source=b.text))
+            if e.kind == "program_end":
+                self.end_seen = True
+            elif e.kind == "cycle_off":
+                self.cycle_key = None
+                self.motion = None
+            elif e.kind == "feed_mode":
+                self.feed_q = None                    # F is restated after G93 / G94
+            elif e.kind == "gcode" and canon(e.code) in ("G98", "G99"):
+                self.retract = canon(e.code)          # the source wrote its retract mode
+            elif e.kind == "gcode" and canon(e.code) in ("G90.1", "G91.1"):
+                self.arc_absolute = canon(e.code) == "G90.1"   # the I J K the source set
+        return words
+
+    def _put_words(self, b: Block, words: list[tuple[str, str]], kinds, where: dict) -> None:
+        """The block of ``words`` in the dialect's word order and comment style, with
+        the capture / smoothing blocks a feed move or cycle opens."""
         if len(words) > 1:
             order = self.order
             words.sort(key=lambda w: order.get(w[0], 98))
@@ -367,6 +376,7 @@ class Writer(MotionWords):
         kind = COMMENT_BLOCK if all(w[0] == COMMENT for w in words) else BLOCK
         if b.block_delete or "block_delete" in kinds:
             kind |= DELETE
+        is_feed = b.kind in _FEEDS
         # a canned cycle cuts: capture (not smoothing) covers it, except per-run capture
         is_cut = is_feed or (b.kind is Kind.CYCLE and self.s.capture_scope != "run")
         if is_feed:
