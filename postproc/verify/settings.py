@@ -5,6 +5,7 @@ the path limit to the output resolution and the tolerance."""
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from ..errors import Code
 
@@ -27,8 +28,17 @@ class VerifySettings:
     #: the end code the writer added to an input without one ("" = none): the output
     #: must end with exactly that event group more than the input
     added_end_code: str = ""
-    #: event groups the post adds to the output (a blend block): each must be there once
+    #: event groups the post adds to the output (a blend block): each must be there once,
+    #: before the output's first move (the post writes it in the header)
     added_groups: tuple = ()
+    #: event kinds the post drops from its input (smoothing where it writes its own, or
+    #: where the dialect has none): left out of the input side only, so one in the
+    #: output is a difference
+    input_ignore_kinds: tuple[str, ...] = ()
+    #: ``(on, off)``: the smoothing blocks the post writes of its own (``--smoothing``), as
+    #: the reader gives their text (``G5.1 Q1``): left out of the output side where the
+    #: writer places them (postproc.verify.declared); any other is compared
+    declared_smoothing: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -101,15 +111,10 @@ def check_resolution(dialect, regen, units=("mm", "inch"), config: str | None = 
         coarse = min(ROUNDED, key=lambda a: table.get(a, 4))
         key = "decimals_inch" if u == "inch" else "decimals"
         loc: dict = {"file": "<settings>"}
-        if config:
-            from ..dialects.config import _locate
+        if isinstance(config, (str, os.PathLike)):      # a --dialect-config file
+            from ..settings_toml import locate
 
-            try:
-                text = open(config, encoding="utf-8").read()
-            except OSError:
-                text = None
-            line, col, src = _locate(text, key)
-            loc = {"file": str(config), "line": line, "col": col, "source_line": src}
+            loc = locate(str(config), (key,))
         raise ReposError(Code.INVALID_SETTINGS_VALUE, f"output resolution of dialect {dialect.name} ({key} "
                               f"{coarse} = {table.get(coarse, 4)}, {u}) can move a point by "
                               f"{r:.4g} mm, more than half the tolerance {e:g} mm",
