@@ -12,8 +12,9 @@ lines is written to the temporary file and read back by the G-code reader (in
 a child process when ``parallel_verify``: :class:`_RemoteOutput`), and compared
 in lockstep (:func:`postproc.verify.verify_records`) with the input blocks of
 the post's single read, teed after grouping (a run's records are its arrays,
-not one per block; grouping is lossless for the verifier: tests/test_pipeline_tee.py).  Memory is bounded by the
-longest run plus a few chunks, whatever the file length (docs/performance.md).
+not one per block; grouping is lossless for the verifier: tests/test_pipeline_tee.py).
+Memory is bounded by the longest run plus a few chunks, whatever the file length
+(docs/performance.md).
 
 Verification tolerances follow from the output resolution ``h`` (half an X/Y/Z
 step, in mm): positions ``h``; feed half an F step; path distance ``10 h``
@@ -152,19 +153,20 @@ from .pipeline_verify import (_LineStream, _Lockstep, _RemoteOutput,  # noqa: F4
 
 
 
-def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings) -> PostResult:
-    """Post one file (module docstring); raises :class:`ReposError` on any failure."""
+def _prepare(src: Path, dst: Path | None, settings: PostSettings):
+    """Everything checked and resolved before reading: the input, the target (RP503 /
+    RP504 before any work), the dialect, the emit settings, the machine profile and
+    the tolerance budget (``postproc.budget.post.plan``)."""
+    from .budget.post import plan
     from .dialects import get_dialect
+    from .verify import check_resolution
 
-    t0 = time.perf_counter()
-    src = Path(in_path)
-    dst = Path(out_path) if str(out_path) != "-" else None
     check_input(src)
     if dst is not None:
         if not settings.force and _same_file(src, dst):
             raise ReposError(Code.OUTPUT_EXISTS, "the output is the input file", file=str(dst),
                              hint="choose another -o, or --force to replace the input")
-        resolve_target(dst, settings.force)      # RP503 / RP504 before any work
+        resolve_target(dst, settings.force)
     check_dump_dir(settings.regen.dump_curves_dir)
     dialect = get_dialect(settings.dialect, settings.dialect_config)
     emit = settings.emit
@@ -172,76 +174,93 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
         from .dialects.checks import check_capture
 
         emit = replace(emit, capture=check_capture(dialect, emit.capture))
-    from .verify import check_resolution
-
     if emit.units != "input":           # else when the first block has set the units
         check_resolution(dialect, settings.regen, (emit.units,), settings.dialect_config)
     profile = load_machine(settings.machine, settings.machine_set, dialect=dialect,
                            needed=settings.regen.points != "original")
     if emit.blend_tolerance_mm is None and dialect.blend and profile is not None:
         emit = replace(emit, blend_tolerance_mm=float(profile.corner_tolerance_mm))
-    from .budget.post import plan
+    regen, emit, profile, budget = plan(src, settings, dialect, emit, profile)
+    return replace(settings, regen=regen), dialect, emit, profile, budget
+
+
+def _multiaxis(program, profile, settings: PostSettings, dialect):
+    """The 5-axis branch (issue 13) when the machine of any ``--points`` (its default
+    too, QA-6) has rotary axes: ``pipeline_multiaxis.prepare``; else None."""
+    kin_profile = profile
+    if kin_profile is None and program.info.format == "apt":
+        kin_profile = load_machine(settings.machine, settings.machine_set, dialect=dialect,
+                                   needed=True)
+    if kin_profile is None or not kin_profile.kinematics.has_rotary:
+        return None
+    from . import pipeline_multiaxis
+
+    return pipeline_multiaxis.prepare(program, kin_profile, dialect,
+                                      tolerance_mm=settings.regen.tolerance_mm)
+
+
+def _item_stream(program, settings: PostSettings, profile, multi, ls, counts_in: list[int]):
+    """read -> group -> [the verifier's fork] -> [regenerate]: the items the dialect emits."""
+    from .runs import group_runs
+
+    items: Iterable[Item] = group_runs(program.items, counts=counts_in)
+    if multi is not None:       # 5-axis: posted through kinematics, regeneration passes
+        items, counts_in[:] = multi.items, multi.counts
+    if ls is not None:          # the verifier's copy of the input, as grouped runs
+        items, ls.input = fork(items)
+    if settings.regen.points != "original" and multi is None:
+        if settings.jobs > 1:
+            items = parallel_regen(items, settings.regen, profile, settings.jobs)
+        else:
+            from .regen import process
+
+            items = process(items, settings.regen, profile)
+    return items
+
+
+def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings) -> PostResult:
+    """Post one file (module docstring); raises :class:`ReposError` on any failure."""
     from .budget.split import points_kept
 
-    regen, emit, profile, budget = plan(src, settings, dialect, emit, profile)
+    t0 = time.perf_counter()
+    src = Path(in_path)
+    dst = Path(out_path) if str(out_path) != "-" else None
+    settings, dialect, emit, profile, budget = _prepare(src, dst, settings)
     try:
-        return _post_planned(src, dst, out_path, replace(settings, regen=regen), dialect, emit,
-                             profile, budget, t0)
+        return _post_planned(src, dst, out_path, settings, dialect, emit, profile, budget, t0)
     except ReposError as err:
         if err.code != Code.TOLERANCE_EXCEEDED or budget is None or budget.keep_points:
             raise
         kept = points_kept(budget, err.message)
     # the split was judged on the program's first runs; the whole program's regenerated
     # points left T: posted again with the points as programmed (QA-11)
-    return _post_planned(src, dst, out_path,
-                         replace(settings, regen=replace(regen, points="original")), dialect,
-                         emit, profile, kept, t0)
+    settings = replace(settings, regen=replace(settings.regen, points="original"))
+    return _post_planned(src, dst, out_path, settings, dialect, emit, profile, kept, t0)
 
 
 def _post_planned(src: Path, dst: Path | None, out_path, settings: PostSettings, dialect, emit,
                   profile, budget, t0: float) -> PostResult:
     """Read, group, regenerate, emit, verify and write one post whose budget is planned."""
     from .budget.post import certify
-    from .runs import group_runs
+    from .emit.writer import Emission
     from .verify import check_resolution
 
     program = _read(src, settings.read)
-    multi = None
-    # the 5-axis branch (issue 13): the machine of any --points (its default too, QA-6)
-    kin_profile = profile
-    if kin_profile is None and program.info.format == "apt":
-        kin_profile = load_machine(settings.machine, settings.machine_set, dialect=dialect,
-                                   needed=True)
-    if kin_profile is not None and kin_profile.kinematics.has_rotary:
-        from . import pipeline_multiaxis
-
-        multi = pipeline_multiaxis.prepare(program, kin_profile, dialect,
-                                           tolerance_mm=settings.regen.tolerance_mm)
-    from .emit.writer import Emission
-
+    multi = _multiaxis(program, profile, settings, dialect)
     executed = None
     with AtomicOutput(dst or "-", newline=dialect.newline, force=settings.force) as out:
         ls = _Lockstep(out) if settings.verify and multi is None else None
         counts_in = [0, 0]          # blocks, motion blocks (counted by group_runs)
         cout = _Count()
-        items: Iterable[Item] = group_runs(program.items, counts=counts_in)
-        if multi is not None:       # 5-axis: posted through kinematics, regeneration passes
-            items, counts_in[:] = multi.items, multi.counts
-        if ls is not None:          # the verifier's copy of the input, as grouped runs
-            items, ls.input = fork(items)
-        if settings.regen.points != "original" and multi is None:
-            if settings.jobs > 1:
-                items = parallel_regen(items, settings.regen, profile, settings.jobs)
-            else:
-                from .regen import process
-
-                items = process(items, settings.regen, profile)
+        items = _item_stream(program, settings, profile, multi, ls, counts_in)
         # the dialect's own emit (a plugin may override it); plain lines are wrapped
         writer = Emission.of(dialect.emit(program.info, cout.items_out(items), emit),
                              units="inch" if emit.units == "inch" else "mm")
         chunks = writer.chunks()
         report = None
         if multi is not None:
+            from . import pipeline_multiaxis
+
             report = pipeline_multiaxis.write(
                 multi, chunks, out, dialect, verify=settings.verify,
                 tolerance_mm=settings.regen.tolerance_mm, names=(str(src), str(dst or "<stdout>")))

@@ -57,9 +57,11 @@ class Writer(MotionWords):
         self.s = settings
         self.warnings: list[str] = []
         if settings.units not in UNITS:
-            raise ReposError(Code.INVALID_SETTINGS_VALUE, f"units must be one of {', '.join(UNITS)}")
+            raise ReposError(Code.INVALID_SETTINGS_VALUE,
+                             f"units must be one of {', '.join(UNITS)}")
         if settings.capture is not None and settings.capture_scope not in CAPTURE_SCOPES:
-            raise ReposError(Code.INVALID_SETTINGS_VALUE, f"capture scope must be one of {', '.join(CAPTURE_SCOPES)}")
+            raise ReposError(Code.INVALID_SETTINGS_VALUE,
+                             f"capture scope must be one of {', '.join(CAPTURE_SCOPES)}")
         # capture / smoothing a dialect cannot write: refused at the first feed move,
         # where the block would go (a located error)
         self.order = {ch: i for i, ch in enumerate(dialect.word_order)}
@@ -141,8 +143,9 @@ class Writer(MotionWords):
         if n is None:
             n = d.default_program_number
         if not d.program_number_min <= n <= d.program_number_max:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"program number {n} is outside {d.program_number_min}.."
-                                  f"{d.program_number_max} for dialect {d.name}",
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"program number {n} is outside {d.program_number_min}.."
+                             f"{d.program_number_max} for dialect {d.name}",
                              file=self.info.file, hint="choose one with --program-number")
         return n
 
@@ -243,8 +246,9 @@ class Writer(MotionWords):
         return (d.block_number_start + k * d.block_number_step).tolist()
 
     def _too_long(self, text: str) -> None:
-        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"block of {len(text)} characters exceeds the dialect's "
-                              f"max_line_length {self.d.max_line_length}",
+        raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                         f"block of {len(text)} characters exceeds the dialect's "
+                         f"max_line_length {self.d.max_line_length}",
                          file="<output>", source_line=text)
 
     # -- units / formats -----------------------------------------------------------------
@@ -268,7 +272,8 @@ class Writer(MotionWords):
     def _num(self, addr: str, value_mm: float, *, length: bool = True, where=None) -> str:
         v = value_mm / self.scale if length else value_mm
         if not math.isfinite(v) or abs(v) > MAX_ABS:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{addr} value {v!r} cannot be written", **(where or {}))
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"{addr} value {v!r} cannot be written",
+                             **(where or {}))
         f = self.fmt.get(addr) or self.d.number_format(addr, self.units)
         return addr + format_scaled(quantize_one(v, f.decimals), f)
 
@@ -283,6 +288,7 @@ class Writer(MotionWords):
         return {"file": self.info.file, "line": b.line, "source_line": b.text}
 
     def _block(self, b: Block) -> None:
+        """One source block: its events' words, then its motion's (:mod:`.motion`)."""
         where = self._where(b)
         units = self.s.units if self.s.units != "input" else b.modal.units
         self._f_units = None
@@ -295,35 +301,13 @@ class Writer(MotionWords):
         if self.cap_open or self.smooth_on:
             self._scope_hooks(b, kinds)
         _check_tool_vector(b.tool_vector, where)
-        words: list[tuple[str, str]] = []
-        if b.events and any(e.kind == "opaque" and e.code == "%" for e in b.events):
-            # the closing tape mark: a second %, or one after motion
-            if self.tape_marks or self.points_out:
-                self._tape_end()
-            self.tape_marks += 1
-        for e in b.events:
-            words.extend(event_words(e, self.d, units=self.units,
-                                     smoothing_injected=self.s.smoothing,
-                                     warn=self.warnings.append, where=where,
-                                     gcode_input=self.gcode_text,
-                                     source=b.text))
-            if e.kind == "program_end":
-                self.end_seen = True
-            elif e.kind == "cycle_off":
-                self.cycle_key = None
-                self.motion = None
-            elif e.kind == "feed_mode":
-                self.feed_q = None                    # F is restated after G93 / G94
-            elif e.kind == "gcode" and canon(e.code) in ("G98", "G99"):
-                self.retract = canon(e.code)          # the source wrote its retract mode
-            elif e.kind == "gcode" and canon(e.code) in ("G90.1", "G91.1"):
-                self.arc_absolute = canon(e.code) == "G90.1"   # the I J K the source set
-        if b.kind is Kind.CURVE and not b.events:
+        words = self._event_words(b, where) if b.events else []
+        if b.kind is Kind.CURVE:
+            if b.events:
+                raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                                 "a NURBS move carrying events cannot be written", **where)
             self._curve_words(b, where)
             return
-        is_feed = b.kind in _FEEDS
-        if b.kind is Kind.CURVE:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "a NURBS move carrying events cannot be written", **where)
         if b.kind is Kind.OTHER and b.modal.motion != self.model_motion and \
                 b.modal.motion in ("G0", "G1", "G2", "G3"):
             words.extend(self._motion_code(b.modal.motion))   # "G00" alone sets the mode
@@ -339,8 +323,39 @@ class Writer(MotionWords):
                 words.insert(0, mw[0])
                 mw = mw[1:]
             words.extend(mw)
-        if not words:
-            return
+        if words:
+            self._put_words(b, words, kinds, where)
+
+    def _event_words(self, b: Block, where: dict) -> list[tuple[str, str]]:
+        """The words of a block's events (:func:`.words.event_words`), and the writer
+        state they change (program end seen, cycle, feed mode, retract, arc centres)."""
+        words: list[tuple[str, str]] = []
+        if any(e.kind == "opaque" and e.code == "%" for e in b.events):
+            # the closing tape mark: a second %, or one after motion
+            if self.tape_marks or self.points_out:
+                self._tape_end()
+            self.tape_marks += 1
+        for e in b.events:
+            words.extend(event_words(e, self.d, units=self.units,
+                                     smoothing_injected=self.s.smoothing,
+                                     warn=self.warnings.append, where=where,
+                                     gcode_input=self.gcode_text, source=b.text))
+            if e.kind == "program_end":
+                self.end_seen = True
+            elif e.kind == "cycle_off":
+                self.cycle_key = None
+                self.motion = None
+            elif e.kind == "feed_mode":
+                self.feed_q = None                    # F is restated after G93 / G94
+            elif e.kind == "gcode" and canon(e.code) in ("G98", "G99"):
+                self.retract = canon(e.code)          # the source wrote its retract mode
+            elif e.kind == "gcode" and canon(e.code) in ("G90.1", "G91.1"):
+                self.arc_absolute = canon(e.code) == "G90.1"   # the I J K the source set
+        return words
+
+    def _put_words(self, b: Block, words: list[tuple[str, str]], kinds, where: dict) -> None:
+        """The block of ``words`` in the dialect's word order and comment style, with
+        the capture / smoothing blocks a feed move or cycle opens."""
         if len(words) > 1:
             order = self.order
             words.sort(key=lambda w: order.get(w[0], 98))
@@ -353,6 +368,7 @@ class Writer(MotionWords):
         kind = COMMENT_BLOCK if all(w[0] == COMMENT for w in words) else BLOCK
         if b.block_delete or "block_delete" in kinds:
             kind |= DELETE
+        is_feed = b.kind in _FEEDS
         # a canned cycle cuts: capture (not smoothing) covers it, except per-run capture
         is_cut = is_feed or (b.kind is Kind.CYCLE and self.s.capture_scope != "run")
         if is_feed:
@@ -387,10 +403,12 @@ class Writer(MotionWords):
 
     def _before_feed(self, where: dict) -> None:
         if self.s.smoothing and not self.d.supports_smoothing:
-            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, f"dialect {self.d.name} has no smoothing codes", **where,
+            raise ReposError(Code.NOT_WRITABLE_IN_DIALECT,
+                             f"dialect {self.d.name} has no smoothing codes", **where,
                              hint="set smoothing_on/smoothing_off in a --dialect-config file")
         if self.s.capture is not None and not self.d.supports_capture:
-            raise ReposError(Code.CAPTURE_UNSUPPORTED, f"dialect {self.d.name} has no capture blocks", **where,
+            raise ReposError(Code.CAPTURE_UNSUPPORTED,
+                             f"dialect {self.d.name} has no capture blocks", **where,
                              hint="use --dialect gnc62, or set capture_on/capture_off "
                                   "in a --dialect-config file")
         if self.s.smoothing and not self.smooth_on:
@@ -525,7 +543,8 @@ class Writer(MotionWords):
 def _check_tool_vector(tool_vector, where: dict) -> None:
     """RP501 for a tool vector other than (0, 0, 1): a plain XYZ program would drop the
     tilt (a gouge); only the machine's kinematics (emit/multiaxis) can write it."""
-    if tool_vector is None or all(abs(a - c) <= 1e-9 for a, c in zip(tool_vector, (0.0, 0.0, 1.0))):
+    if tool_vector is None or all(abs(a - c) <= 1e-9
+                                  for a, c in zip(tool_vector, (0.0, 0.0, 1.0))):
         return
     raise ReposError(Code.NOT_WRITABLE_IN_DIALECT, "a tool vector other than (0, 0, 1) needs "
                      "machine kinematics, and the machine profile has none", **where,
