@@ -26,37 +26,17 @@ from __future__ import annotations
 import os
 from collections import deque
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Iterable, Iterator
 
 
 from .emit.output import AtomicOutput, resolve_target
-from .emit.settings import EmitSettings
 from .errors import Code, ReposError
 from .model import Item, Kind, Run
 from .parse.detect import check_input
-from .parse.settings import ReadSettings
 from .regen.parallel import parallel_regen  # noqa: F401  (moved; importable here)
-from .regen.settings import RegenSettings
-
-
-@dataclass(frozen=True)
-class PostSettings:
-    """Everything one post needs (built by ``repost`` from its options)."""
-
-    dialect: str = "rs274"
-    dialect_config: str | None = None
-    read: ReadSettings = field(default_factory=ReadSettings)
-    emit: EmitSettings = field(default_factory=EmitSettings)
-    regen: RegenSettings = field(default_factory=RegenSettings)
-    verify: bool = True
-    force: bool = False
-    machine: str | None = None               # --machine NAME|FILE
-    machine_set: tuple[str, ...] = ()        # --machine-set KEY=VALUE (raw strings)
-    jobs: int = 1                            # --jobs: worker processes for regeneration
-    parallel_verify: bool = True             # read the output back in a child process
-    tolerance_mm: float | None = None        # --tolerance: executed-path budget (postproc.budget)
+from .settings_post import PostSettings  # noqa: F401 - declared there, used and re-exported here
 
 
 @dataclass(frozen=True)
@@ -77,6 +57,7 @@ class PostResult:
     budget: object | None = None             # postproc.budget.split.Budget (--tolerance split)
     seconds: float = 0.0
     notes: tuple[str, ...] = ()              # e.g. the 5-axis branch's counts
+    predicted: object | None = None          # postproc.sim.predicted.Prediction (settings.predict)
 
     def summary(self) -> str:
         dev = "not verified" if self.max_deviation_mm is None else \
@@ -93,13 +74,6 @@ class _Count:
 
     def __init__(self) -> None:
         self.blocks = self.points = self.runs = 0
-
-    def blocks_in(self, items: Iterable[Item]) -> Iterator[Item]:
-        for it in items:
-            self.blocks += 1
-            if it.is_motion:
-                self.points += 1
-            yield it
 
     def items_out(self, items: Iterable[Item]) -> Iterator[Item]:
         for it in items:
@@ -214,10 +188,15 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
 
     program = _read(src, settings.read)
     multi = None
-    if profile is not None and profile.kinematics.has_rotary:   # 5-axis branch (issue 13)
+    # the 5-axis branch (issue 13): the machine of any --points (its default too, QA-6)
+    kin_profile = profile
+    if kin_profile is None and program.info.format == "apt":
+        kin_profile = load_machine(settings.machine, settings.machine_set, dialect=dialect,
+                                   needed=True)
+    if kin_profile is not None and kin_profile.kinematics.has_rotary:
         from . import pipeline_multiaxis
 
-        multi = pipeline_multiaxis.prepare(program, profile, dialect,
+        multi = pipeline_multiaxis.prepare(program, kin_profile, dialect,
                                            tolerance_mm=settings.regen.tolerance_mm)
     from .emit.writer import Emission
 
@@ -258,7 +237,7 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                                                 "the check")
             if budget is not None or settings.regen.points != "original":
                 executed = certify(src, out.temp_path, settings, emit, profile, report, budget,
-                                   slack_mm=3 ** 0.5 * dialect.resolution_mm("mm"))
+                                   slack_mm=_slack_mm(dialect, writer))
         check_resolution(dialect, settings.regen, tuple(getattr(writer, "units_seen", ())),
                          settings.dialect_config)
         out.commit()
@@ -269,7 +248,15 @@ def post_file(in_path: str | Path, out_path: str | Path, settings: PostSettings)
                       verified=report is not None, report=report,
                       warnings=tuple(dict.fromkeys(
                           tuple(writer.warnings) + tuple(program.warnings)
-                          + ((budget.warning,) if budget and budget.warning else ()))),
+                          + ((budget.warning,) if budget and budget.warning else ())
+                          + ((executed.warning,) if executed and executed.warning else ()))),
                       executed=executed, budget=budget,
                       seconds=time.perf_counter() - t0,
+                      predicted=None if ls is None else ls.predicted,
                       notes=multi.notes(settings.regen.points) if multi is not None else ())
+
+
+def _slack_mm(dialect, writer) -> float:
+    """Rounding of any posted point: the half-diagonal of the coarsest unit written."""
+    units = tuple(getattr(writer, "units_seen", ())) or ("mm",)
+    return 3 ** 0.5 * max(dialect.resolution_mm(u) for u in units)

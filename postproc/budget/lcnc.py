@@ -86,7 +86,10 @@ def _arc_samples(v, u1, u2, d, alpha, step_mm):
     theta = (math.pi - alpha) / 2.0
     r = d * math.tan(theta)
     bis = u2 - u1
-    bis /= np.linalg.norm(bis)
+    nb = float(np.linalg.norm(bis))
+    if not (nb > 1e-12 and math.isfinite(r) and math.sin(theta) > 1e-12):
+        return np.asarray(v, dtype=float)[None, :]      # degenerate corner: the corner point
+    bis /= nb
     c = v + (r / math.sin(theta)) * bis
     ea, eb = (a - c) / r, (b - c) / r
     m = max(2, int(math.ceil(r * alpha / step_mm)) + 1)
@@ -151,7 +154,8 @@ def executed_samples(path, profile, g64: G64, *, step_mm: float = 0.05,
         margin.append(np.full(len(pts), SMOOTH_MARGIN_MM))
     sharp = math.radians(SHARP_CORNER_DEG)
     for j, kk in enumerate(k):
-        if d[j] > 0 and alpha[j] > 1e-9:
+        # a reversal (alpha = pi) is an exact stop: the corner point itself, no arc
+        if d[j] > 0 and 1e-9 < alpha[j] < math.pi - 1e-9:
             pts = _arc_samples(path.p1[kk], path.t_out[kk], path.t_in[kk + 1], float(d[j]),
                                float(alpha[j]), arc_step_mm)
             out.append(pts)
