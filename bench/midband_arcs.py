@@ -152,10 +152,12 @@ def fit_biarcs(m: np.ndarray, tol_mm: float) -> list[tuple[int, int]]:
     return out, tan
 
 
-def program(m, pieces, tan, feed_mm_min: float, p_mm: float) -> str:
-    """G-code of the biarcs (start at the run's start point, reached by G0)."""
+def program(parts, feed_mm_min: float, p_mm: float) -> str:
+    """G-code of the biarcs of each part ``(samples, pieces, tangents)`` in turn (a part
+    starts where the previous ended: a corner of the input, reached by G1)."""
+    m0 = parts[0][0]
     out = ["(bench/midband_arcs.py: biarcs through the middle of the chord-sag band)",
-           "G21 G90 G17 G94", f"G64 P{p_mm:g}", f"G0 X{m[0, 0]:.5f} Y{m[0, 1]:.5f} Z0"]
+           "G21 G90 G17 G94", f"G64 P{p_mm:g}", f"G0 X{m0[0, 0]:.5f} Y{m0[0, 1]:.5f} Z0"]
     first = True
 
     def move(a, b, c, r):
@@ -167,10 +169,22 @@ def program(m, pieces, tan, feed_mm_min: float, p_mm: float) -> str:
         i, j = c - a
         return f"{'G3' if r > 0 else 'G2'} X{b[0]:.5f} Y{b[1]:.5f} I{i:.5f} J{j:.5f}{f}"
 
-    for i, k in pieces:
-        joint, (c1, r1), (c2, r2) = biarc(m, tan, i, k)
-        out += [move(m[i], joint, c1, r1), move(joint, m[k], c2, r2)]
+    for n, (m, pieces, tan) in enumerate(parts):
+        if n:
+            out.append(move(m[0], m[0], None, None))
+        for i, k in pieces:
+            joint, (c1, r1), (c2, r2) = biarc(m, tan, i, k)
+            out += [move(m[i], joint, c1, r1), move(joint, m[k], c2, r2)]
     return "\n".join(out + ["M2"]) + "\n"
+
+
+def corner_parts(q: np.ndarray, corner_deg: float = 30.0) -> list[np.ndarray]:
+    """``q`` cut at vertices turning by more than ``corner_deg`` (the heart's cusps)."""
+    u = np.diff(q, axis=0)
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    turn = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", u[:-1], u[1:]), -1.0, 1.0)))
+    cuts = [0, *(np.flatnonzero(turn > corner_deg) + 1).tolist(), len(q) - 1]
+    return [q[a:b + 1] for a, b in zip(cuts[:-1], cuts[1:]) if b - a >= 3]
 
 
 def run_case(name: str, text: str, args, tmp: Path) -> dict:
@@ -179,12 +193,15 @@ def run_case(name: str, text: str, args, tmp: Path) -> dict:
 
     segments = program_segments(text, file=name)
     q, feed = input_run(text)
-    m = midband(q, smooth_mm=args.smooth_mm, ramp_mm=args.ramp_mm)
-    pieces, tan = fit_biarcs(m, args.arc_tol_mm)
+    parts = []
+    for part in corner_parts(q):
+        m = midband(part, smooth_mm=args.smooth_mm, ramp_mm=args.ramp_mm)
+        parts.append((m, *fit_biarcs(m, args.arc_tol_mm)))
     kw = dict(max_vel_mm_s=300.0, max_accel_mm_s2=2000.0)
-    arcs = run_real([program(m, pieces, tan, feed, args.p_mm)], tmp, "arcs", kw, segments)[0]
+    arcs = run_real([program(parts, feed, args.p_mm)], tmp, "arcs", kw, segments)[0]
     tuned = tune_input(text, arcs["exec_dev_mm"], tmp, "in", kw, segments, match_mm=0.0005)
-    row = {"case": name, "arcs": {**arcs, "biarcs": len(pieces), "P_mm": args.p_mm},
+    row = {"case": name, "arcs": {**arcs, "biarcs": sum(len(p[1]) for p in parts),
+                                   "parts": len(parts), "P_mm": args.p_mm},
            "input_tuned": tuned}
     ref = tuned["match"] or tuned["best_below"]
     if ref is not None:
