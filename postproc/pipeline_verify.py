@@ -467,7 +467,10 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
     written file and the input are verified again from disk with the final ones.
     """
     from .runs import group_runs
-    from .verify import verify_programs
+    from .sim.predicted import Keep, Prediction
+    from .verify import verify_programs, verify_records
+    from .verify.declared import record_kw
+    from .verify.records import records
 
     ls.chunks = chunks
     ls.pump()                           # the header and the first item: sets the units
@@ -479,19 +482,11 @@ def _verify_while_writing(ls: "_Lockstep", chunks, src: Path, dst, out: AtomicOu
         capture = set(dialect.capture_codes)       # empty: the writer refuses, located
     vs0 = verify_settings_for(dialect, emit, settings.regen, units=set(writer.units_seen),
                               input_format=fmt, writer=_EndSeen, config=settings.dialect_config)
-    from .sim.predicted import Keep, Prediction
-
-    predict = _predict_settings(settings, dialect, src)
+    predict = _predict_settings(settings, dialect, src)     # time both while verifying
     keep_in = Keep(ls.input) if predict is not None else None
     a = Program(program.info, keep_in if keep_in is not None else ls.input)
     name = str(dst or "<stdout>")
-    after = None
     if settings.parallel_verify and not ls.done:
-        from .verify import verify_records
-        from .verify.records import records
-
-        from .verify.declared import record_kw
-
         kw = dict(record_kw(vs0, "output"), declared=vs0.declared_smoothing)
         remote = _RemoteOutput(ls, name, dialect, capture, kw, predict=predict)
         try:
