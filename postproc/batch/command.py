@@ -97,32 +97,37 @@ def _problem_outcome(p) -> FileOutcome:
     return FileOutcome(e.file, None, e.file, FAILED, error=error_dict(e))
 
 
+def usage_error(outdir: str | None, args: Any, dask_client=None) -> str | None:
+    """What makes a batch command line unusable, found before any file is posted (exit 2)."""
+    if not outdir or outdir == "-":
+        return "several inputs or a folder need -o OUTDIR (a folder)"
+    if os.path.exists(outdir) and not os.path.isdir(outdir):
+        return f"-o {outdir}: not a folder (batch output must be a folder)"
+    if (_g(args, "executor", "local") or "local") == "dask" and not _g(args, "scheduler") \
+            and dask_client is None:
+        return "--executor dask needs --scheduler ADDRESS"
+    report = _g(args, "report")
+    if report and os.path.splitext(report)[1].lower() not in (".json", ".html", ".htm"):
+        return f"--report {report}: use a .json or .html file name"
+    folder = os.path.dirname(os.path.abspath(report)) if report else ""
+    if report and not os.path.isdir(folder):
+        return f"--report {report}: folder {folder} does not exist"
+    return None
+
+
 def run_batch_command(inputs: list[str], outdir: str | None, settings: Any, args: Any = None,
                       *, post: Callable | None = None, stdout: TextIO | None = None,
                       stderr: TextIO | None = None, dask_client=None) -> int:
     """Discover, post, print the summary, write the report; the exit status."""
     out = stdout or sys.stdout
     err = stderr or sys.stderr
-    if not outdir or outdir == "-":
-        print("repost: error: several inputs or a folder need -o OUTDIR (a folder)", file=err)
-        return EXIT_USAGE
-    if os.path.exists(outdir) and not os.path.isdir(outdir):
-        print(f"repost: error: -o {outdir}: not a folder (batch output must be a folder)",
-              file=err)
+    usage = usage_error(outdir, args, dask_client)
+    if usage is not None:
+        print(f"repost: error: {usage}", file=err)
         return EXIT_USAGE
     executor = _g(args, "executor", "local") or "local"
     scheduler = _g(args, "scheduler")
-    if executor == "dask" and not scheduler and dask_client is None:
-        print("repost: error: --executor dask needs --scheduler ADDRESS", file=err)
-        return EXIT_USAGE
     report = _g(args, "report")
-    if report and os.path.splitext(report)[1].lower() not in (".json", ".html", ".htm"):
-        print(f"repost: error: --report {report}: use a .json or .html file name", file=err)
-        return EXIT_USAGE
-    folder = os.path.dirname(os.path.abspath(report)) if report else ""
-    if report and not os.path.isdir(folder):     # found before the batch, not after it
-        print(f"repost: error: --report {report}: folder {folder} does not exist", file=err)
-        return EXIT_USAGE
     quiet, verbose = bool(_g(args, "quiet")), bool(_g(args, "verbose"))
     gexts = normalize_exts(_g(args, "gcode_ext") or GCODE_EXTS)
     cexts = normalize_exts(_g(args, "cl_ext") or CL_EXTS)
