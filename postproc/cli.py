@@ -53,6 +53,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_OK
     if args_list[0] == "--help-post":
         args_list = ["post", "--help"]
+    if args_list[0] == "help" and not os.path.exists("help"):   # 'repost help [COMMAND]'
+        if len(args_list) > 1 and args_list[1] in COMMANDS:
+            args_list = [args_list[1], "--help"]
+        else:
+            print(_top_help())
+            return EXIT_OK
     typo = _mistyped_command(args_list[0])
     if typo is not None:
         print(f"repost: error: unknown command {args_list[0]!r}, did you mean {typo}?\n"

@@ -164,7 +164,8 @@ class ReposError(Exception):
         """The error for a terminal: text from the program (file name, message, the
         line, hint) has its control characters escaped (:func:`escape_text`)."""
         loc = self.location
-        head = (f"{escape_text(loc.file)}:{loc.line}:{loc.col}: RP{int(self.code)} error: "
+        col = max(loc.col, 1) if loc.line > 0 else loc.col    # columns are 1-based
+        head = (f"{escape_text(loc.file)}:{loc.line}:{col}: RP{int(self.code)} error: "
                 f"{escape_text(self.message)}")
         parts = [head]
         if loc.source_line is not None:

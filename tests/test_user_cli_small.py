@@ -1,0 +1,30 @@
+"""Small things a user meets on the command line (found by QA)."""
+
+from __future__ import annotations
+
+from postproc.cli import main
+from postproc.errors import Code, ReposError
+
+
+def test_repost_help_is_the_help(tmp_path, capsys, monkeypatch):
+    """``repost help`` printed "-o OUT is required" (it was read as an input file named
+    help); ``repost help post`` is the post command's help.  A file named ``help`` in the
+    current folder is still an input."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["help"]) == 0
+    assert "commands" in capsys.readouterr().out.lower()
+    try:
+        main(["help", "verify"])
+    except SystemExit as exc:                 # argparse's --help exits 0
+        assert exc.code == 0
+    assert "usage" in capsys.readouterr().out.lower()
+    (tmp_path / "help").write_text("G0 X0\nM2\n")
+    assert main(["help"]) == 2                # an input without -o: the usual usage error
+    assert "-o OUT is required" in capsys.readouterr().err
+
+
+def test_located_error_columns_are_one_based():
+    """A located error with a line but no column said ``file:5:0:``; columns count from 1."""
+    err = ReposError(Code.NOT_WRITABLE_IN_DIALECT, "x", file="a.nc", line=5, source_line="G1 X")
+    assert err.format().startswith("a.nc:5:1: RP")
+    assert ReposError(Code.NOT_WRITABLE_IN_DIALECT, "x", file="a.nc").format().startswith("a.nc:0:0:")
