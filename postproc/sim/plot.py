@@ -178,8 +178,10 @@ def _check_x(x: str) -> str:
 def plot_analysis(sim, traj, out, *, title: str = "", file: str | None = None,
                   x: str = "length") -> Path:
     """Backplot (views coloured by speed) over the signal and Fig. 8 panels of one run."""
+    from .plot_data import as_predicted
     check_output(out)
     _check_x(x)
+    traj = as_predicted(traj, sim.total_time_s)
     if str(out).lower().endswith(".html"):
         from .plot_html import html_analysis
         return html_analysis(sim, traj, out, title=title or _name(file), x=x)
@@ -204,8 +206,10 @@ def plot_analysis(sim, traj, out, *, title: str = "", file: str | None = None,
 def plot_compare(sims, trajs, labels, out, *, title: str = "", files=(None, None),
                  x: str = "length") -> Path:
     """A and B side by side (backplots coloured by speed), where B saves time, signals with B - A."""
+    from .plot_data import as_predicted
     check_output(out)
     _check_x(x)
+    trajs = [as_predicted(t, s.total_time_s) for s, t in zip(sims, trajs)]
     if str(out).lower().endswith(".html"):
         from .plot_html import html_compare
         return html_compare(sims, trajs, labels, out, title=title, x=x,

@@ -13,7 +13,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -85,6 +85,18 @@ def envelope(x: np.ndarray, y: np.ndarray, buckets: int = ENVELOPE_BUCKETS):
         hi = np.fmax.reduceat(y, starts)
     mid = x[np.minimum((starts + edges[1:]) // 2, n - 1)]
     return mid, lo, hi
+
+
+def as_predicted(traj, total_s: float):
+    """``traj`` with its time axis scaled to the predicted total ``total_s``: the
+    sampled trajectory has no per-corner dead time (``blend_overhead_s``, in
+    ``SimResult.total_time_s``), so a plot's elapsed time and time saved agree with
+    the predicted times printed beside them (spread evenly over the run)."""
+    t = traj.time_s
+    end = float(t[-1]) if t.size else 0.0
+    if end <= 0.0 or not np.isfinite(total_s) or abs(total_s - end) <= 1e-12 * max(end, 1.0):
+        return traj
+    return replace(traj, time_s=t * (float(total_s) / end))
 
 
 def _fraction(traj) -> np.ndarray:
