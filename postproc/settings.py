@@ -211,6 +211,10 @@ def check(s: Setting, value: Any, *, text: bool = False) -> Any:
     v = _typed(tp, value, text)
     allowed = s.allowed()
     if allowed is not None and v not in allowed:
+        if not allowed:                     # a registry's names, and it has none
+            raise ValueError(f"{show(value)}: nothing is registered for it; repost's built-in "
+                             "plugins come from its installed entry points (pip install -e . "
+                             "after a change to pyproject.toml)")
         raise ValueError(f"{show(value)} is not one of " + ", ".join(str(c) for c in allowed))
     for x in (v if isinstance(v, tuple) else (v,)):
         if isinstance(x, (int, float)) and not isinstance(x, bool) and not _in_range(s, x):

@@ -28,3 +28,20 @@ def test_located_error_columns_are_one_based():
     err = ReposError(Code.NOT_WRITABLE_IN_DIALECT, "x", file="a.nc", line=5, source_line="G1 X")
     assert err.format().startswith("a.nc:5:1: RP")
     assert ReposError(Code.NOT_WRITABLE_IN_DIALECT, "x", file="a.nc").format().startswith("a.nc:0:0:")
+
+
+def test_an_empty_registry_says_how_to_fill_it():
+    """A stale install (entry points of a new plugin group missing) refused every value
+    with "... is not one of " and an empty list."""
+    import dataclasses
+
+    import pytest
+
+    from postproc.settings import check, declared, setting
+
+    @dataclasses.dataclass(frozen=True)
+    class S:
+        model: str = setting("arc", "a registered name", choices=lambda: ())
+
+    with pytest.raises(ValueError, match="pip install -e"):
+        check(declared(S)["model"], "arc")
