@@ -50,9 +50,13 @@ def certify(src: Path, written: Path, settings, emit, profile, report, budget, *
                            blend_mm=emit.blend_tolerance_mm, cl_deviation_mm=float(cl),
                            tolerance_mm=None if budget is None else budget.tolerance_mm,
                            slack_mm=slack_mm)
-    if budget is not None and budget.keep_points and not bound.ok:
-        # the CL points are as programmed: what is over T is the writing's own (rounding,
-        # an arc split per turn), which --points original writes too: said, not refused
+    controller_fits = (bound.bound_mm - bound.cl_deviation_mm
+                       <= (bound.tolerance_mm or 0.0) + bound.slack_mm + 1e-9)
+    if budget is not None and budget.keep_points and not bound.ok and controller_fits:
+        # the CL points are as programmed and the controller's part fits T: what is over T
+        # is the writing's own CL deviation (rounding, an arc split per turn), which
+        # --points original writes too: said, not refused.  A blend tolerance that alone
+        # leaves T (--blend-tolerance 0.03 with --tolerance 0.002) is still RP702.
         return replace(bound, points_kept=True)
     check_executed(bound, str(src))
     return bound
