@@ -89,6 +89,26 @@ def write(post: MultiAxisPost, chunks, out, dialect, *, verify: bool, tolerance_
     return report
 
 
+def _tcp_dialect(lines: list[str], detected: str) -> str:
+    """The dialect whose tool-centre-point block (``tcp_on``: Fanuc ``G43.4``, LinuxCNC
+    ``M428``) the posted lines use, else ``detected``: a LinuxCNC post named ``.nc`` has
+    nothing else that tells it from generic RS274 (whose ``tcp_on`` is none)."""
+    import re
+
+    from .dialects import available, get_dialect
+
+    def uses(d) -> bool:
+        word = (d.tcp_on or "").split()[:1]
+        if not word:
+            return False
+        pat = re.compile(rf"(?<![A-Z0-9.]){re.escape(word[0])}(?![0-9.])", re.IGNORECASE)
+        return any(pat.search(ln) for ln in lines)
+
+    if uses(get_dialect(detected)):
+        return detected
+    return next((n for n, _ in available() if uses(get_dialect(n))), detected)
+
+
 def verify_files(in_path, out_path, *, machine: str, machine_set=(), output_dialect="auto",
                  tolerance_mm: float = 0.01, read_settings=None):
     """``repost verify IN OUT --machine M``: the 5-axis check of a posted file, or ``None``
@@ -116,8 +136,8 @@ def verify_files(in_path, out_path, *, machine: str, machine_set=(), output_dial
             lines = fh.read().splitlines()
     except OSError as exc:
         raise ReposError(Code.NOT_A_PROGRAM, f"output cannot be read: {exc.strerror}", file=str(out_path)) from None
-    name = output_dialect if output_dialect != "auto" else \
-        detect_dialect("\n".join(lines[:200]), str(out_path))
+    name = output_dialect if output_dialect != "auto" else _tcp_dialect(
+        lines, detect_dialect("\n".join(lines[:200]), str(out_path)))
     family = family_for(kin, source=f"<machine profile {profile.name}>")
     return verify_multiaxis(cl_points(items), items, lines, family, kin,
                             get_dialect(name), tol_mm=tolerance_mm,

@@ -73,3 +73,21 @@ def test_repost_reads_its_own_fanuc_5axis_output(command, tmp_path, capsys):
     rc = main([command, str(out)])
     err = capsys.readouterr().err
     assert "RP110" not in err and rc == 0, err
+
+
+def test_verify_5axis_linuxcnc_post_named_nc(tmp_path, capsys):
+    """docs/kinematics.md's re-check, ``repost verify part.cls out.nc --machine ...``, of a
+    LinuxCNC RTCP post (``M428``) written to ``.nc``: the output was read as generic RS274,
+    which has no TCP block, so "FAIL tcp  TCP mode switched on 0 times"."""
+    src = tmp_path / "five.apt"
+    src.write_text(TILTED_RUN)
+    out = tmp_path / "five.nc"
+    machine = ["--machine", "linuxcnc-2.9", "--machine-set", "kinematics.type=xyzac-trt",
+               "--machine-set", "kinematics.rtcp=true"]
+    assert main([str(src), "--dialect", "linuxcnc", *machine, "-o", str(out)]) == 0
+    assert "M428" in out.read_text()
+    capsys.readouterr()
+    rc = main(["verify", str(src), str(out), *machine])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    assert "TCP mode switched on 1 times" in text
