@@ -46,6 +46,8 @@ class ReadSettings:
         "coordinates as written (post NX CLSF in its MCS)",
         flag="--apt-msys", choices=APT_MSYS_MODES)
     max_shapes: int = 4096              # line shapes cached by the G-code fast path
-    arc_chord_tol_mm: float = 0.01      # APT CIRCLE/ in a tilted plane -> chords within this (--tolerance)
+    #: APT CIRCLE/ in a tilted plane -> chords within this (--tolerance)
+    arc_chord_tol_mm: float = 0.01
     arc_radius_tol_mm: float = 0.005    # |start radius - end radius| allowed (RP202) ...
-    arc_radius_tol_rel: float = 0.001   # ... or relative to the start radius (LinuxCNC spiral tolerance)
+    #: ... or relative to the start radius (LinuxCNC spiral tolerance)
+    arc_radius_tol_rel: float = 0.001
