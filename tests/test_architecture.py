@@ -23,8 +23,10 @@ DOC = ROOT / "docs" / "architecture.md"
 #: rebuilding this session; each names why and where it goes.  The lead removes them.
 KNOWN_EXCEPTIONS: dict[tuple[str, str], str] = {
     ("postproc.parse.gcode", "postproc.dialects"):
-        "resolve_dialect: the G-code reader resolves its input dialect by name; the caller "
-        "should pass the Dialect object (issue 15, `dialects` engineer owns parse/gcode*.py)",
+        "resolve_dialect: a Dialect holds its read rules beside its write rules (the parent "
+        "plus its differences, both directions), and --input-dialect auto detects one among "
+        "every registered dialect from the file's head; a caller-passed rules object is the "
+        "fix (every read_program/read_text caller above stage 8), not done (issue 15)",
 }
 
 

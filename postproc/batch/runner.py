@@ -273,21 +273,8 @@ def run_batch(jobs: list[Job], settings: Any, post: PostFn | None = None, *,
     post = post or default_post()
     t0 = time.perf_counter()
     result = BatchResult()
-    slots: list[FileOutcome | None] = [None] * len(jobs)
-    tasks: list[Task] = []
-    owned: set[int] = set()
     clean_stale_temps(os.path.dirname(j.out_path) or "." for j in jobs)
-    for i, job in enumerate(jobs):
-        if manifest is not None and batch.incremental:
-            why = manifest.up_to_date(job, fingerprint)
-            if why is True:
-                slots[i] = FileOutcome(job.in_path, job.out_path, job.rel, SKIPPED,
-                                       stats=manifest.stats(job), size_bytes=job.size_bytes,
-                                       reason="up to date")
-                continue
-            if manifest.owns(job):
-                owned.add(i)     # repost wrote it: replacing a stale output needs no --force
-        tasks.append((i, job, temp_path(job.out_path, i)))
+    slots, tasks, owned = _plan(jobs, batch, manifest, fingerprint)
     if progress is not None:
         progress.start(jobs)
         for o in slots:
@@ -302,42 +289,16 @@ def run_batch(jobs: list[Job], settings: Any, post: PostFn | None = None, *,
             progress.done(o)
 
     existed = {t[0]: os.path.lexists(t[1].out_path) for t in tasks}
-    plain = [t for t in tasks if t[0] not in owned]
-    forced = [t for t in tasks if t[0] in owned]
-    pool = None
+    groups = (([t for t in tasks if t[0] not in owned], batch.force),
+              ([t for t in tasks if t[0] in owned], True))
+    running: list = [None]             # the worker pool in use (stopped on Ctrl-C)
     try:
-        for group, force in ((plain, batch.force), (forced, True)):
-            if not group:
-                continue
-            if batch.executor == "dask":
-                from .dask_exec import run_dask
-                it = run_dask(post, group, settings, force, run_job=run_job,
-                              scheduler=batch.scheduler, client=dask_client)
-            elif len(group) == 1:       # one file: no worker process needed
-                it = _serial(post, group, settings, force)
-            else:
-                pool = _Pool(min(batch.workers(), len(group)))
-                it = pool.run(post, group, settings, force,
-                              tick=getattr(progress, "tick", None))
-            for i, o in it:
-                record(i, o)
-            pool = None
+        _execute(groups, post, settings, batch, progress, dask_client, record, running)
     except KeyboardInterrupt:
         result.interrupted = True
-        if pool is not None:
-            pool.close(kill=True)
-        for i, job, tmp in tasks:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            if slots[i] is None and not existed[i] and os.path.lexists(job.out_path):
-                # committed (whole) just before its worker was stopped: keep and say so
-                record(i, FileOutcome(job.in_path, job.out_path, job.rel, OK,
-                                      size_bytes=job.size_bytes,
-                                      reason="finished while stopping"))
-        # the stopped workers' own temporaries (the pipeline's, inside ours)
-        clean_stale_temps(os.path.dirname(j.out_path) or "." for j in jobs)
+        if running[0] is not None:
+            running[0].close(kill=True)
+        _after_interrupt(jobs, tasks, slots, existed, record)
     finally:
         if manifest is not None:
             manifest.save()
@@ -350,6 +311,63 @@ def run_batch(jobs: list[Job], settings: Any, post: PostFn | None = None, *,
     result.outcomes = [o for o in slots if o is not None]
     result.elapsed_s = time.perf_counter() - t0
     return result
+
+
+def _plan(jobs: list[Job], batch: BatchSettings, manifest, fingerprint):
+    """``(slots, tasks, owned)``: outcomes decided up front (``--incremental``: up to
+    date), the tasks to run with their temporary paths, and the jobs whose existing
+    output repost wrote (replacing it needs no ``--force``)."""
+    slots: list[FileOutcome | None] = [None] * len(jobs)
+    tasks: list[Task] = []
+    owned: set[int] = set()
+    for i, job in enumerate(jobs):
+        if manifest is not None and batch.incremental:
+            why = manifest.up_to_date(job, fingerprint)
+            if why is True:
+                slots[i] = FileOutcome(job.in_path, job.out_path, job.rel, SKIPPED,
+                                       stats=manifest.stats(job), size_bytes=job.size_bytes,
+                                       reason="up to date")
+                continue
+            if manifest.owns(job):
+                owned.add(i)
+        tasks.append((i, job, temp_path(job.out_path, i)))
+    return slots, tasks, owned
+
+
+def _execute(groups, post, settings, batch: BatchSettings, progress, dask_client, record,
+             running: list) -> None:
+    """Run each ``(tasks, force)`` group on dask, in process (one file) or on a local
+    pool (``running[0]`` while it runs), recording every outcome as it arrives."""
+    for group, force in groups:
+        if not group:
+            continue
+        if batch.executor == "dask":
+            from .dask_exec import run_dask
+            it = run_dask(post, group, settings, force, run_job=run_job,
+                          scheduler=batch.scheduler, client=dask_client)
+        elif len(group) == 1:       # one file: no worker process needed
+            it = _serial(post, group, settings, force)
+        else:
+            running[0] = _Pool(min(batch.workers(), len(group)))
+            it = running[0].run(post, group, settings, force,
+                                tick=getattr(progress, "tick", None))
+        for i, o in it:
+            record(i, o)
+        running[0] = None
+
+
+def _after_interrupt(jobs, tasks, slots, existed, record) -> None:
+    """Ctrl-C: remove our temporaries; an output committed (whole) just before its
+    worker was stopped is kept and said so; then the workers' own temporaries."""
+    for i, job, tmp in tasks:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        if slots[i] is None and not existed[i] and os.path.lexists(job.out_path):
+            record(i, FileOutcome(job.in_path, job.out_path, job.rel, OK,
+                                  size_bytes=job.size_bytes, reason="finished while stopping"))
+    clean_stale_temps(os.path.dirname(j.out_path) or "." for j in jobs)
 
 
 __all__ = ["BatchResult", "BatchSettings", "EXECUTORS", "run_batch", "run_job",

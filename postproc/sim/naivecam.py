@@ -59,16 +59,27 @@ def merge(path: Path, tolerance_mm: float) -> Path:
     own = path.tolerance_mm if path.naivecam_mm is None else path.naivecam_mm
     tol = np.where(np.isnan(own), tolerance_mm, own)
     pts = np.vstack([path.p0[:1], path.p1])
+    ok = _passable(path, tol)
+    if not ok.any():
+        return path
+    keep = _chains(pts, ok, tol)
+    return path if keep.all() else _merged(path, keep)
+
+
+def _passable(path: Path, tol: np.ndarray) -> np.ndarray:
+    """Vertex k (1..n-1) joins segment k-1 and k; a chain may pass it only if both are
+    feed lines with the same feed and tolerance and the control does not stop there."""
+    n = len(path)
     lines = path.kind == LINE
-    # vertex k (1..n-1) joins segment k-1 and k; a chain may pass it only if both are
-    # feed lines with the same feed and tolerance and the control does not stop there
     ok = np.zeros(n + 1, bool)
     ok[1:-1] = (lines[:-1] & lines[1:] & ~path.stop_before[1:]
                 & (path.feed_mm_s[:-1] == path.feed_mm_s[1:]) & (tol[:-1] == tol[1:])
                 & (tol[1:] > 0))
-    if not ok.any():
-        return path
-    # three-point test, vectorised: P[k] within tol of segment P[k-1] - P[k+1]
+    return ok
+
+
+def _three_point(pts: np.ndarray, ok: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """``ok`` where also P[k] lies within tol of the segment P[k-1] - P[k+1] (vectorised)."""
     a, p, b = pts[:-2], pts[1:-1], pts[2:]
     m = b - a
     mm = np.einsum("ij,ij->i", m, m)
@@ -77,10 +88,12 @@ def merge(path: Path, tolerance_mm: float) -> Path:
     d = np.linalg.norm(p - (a + np.nan_to_num(t)[:, None] * m), axis=1)
     ok3 = ok.copy()
     ok3[1:-1] &= d <= tol[1:]
-    # next_bad[j]: first vertex >= j that no chain may pass
-    idx = np.where(ok, n + 1, np.arange(n + 1))
-    next_bad = np.minimum.accumulate(idx[::-1])[::-1]
-    # four-point test, vectorised: can the chain P[k-1]; P[k], P[k+1] take P[k+2]?
+    return ok3
+
+
+def _four_point(pts: np.ndarray, ok: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """Per vertex k: can the chain P[k-1]; P[k], P[k+1] take P[k+2] (vectorised)?"""
+    n = len(pts) - 1
     ext = np.zeros(n + 1, bool)
     if n >= 3:
         a4, e4 = pts[:-3], pts[3:]
@@ -92,19 +105,25 @@ def merge(path: Path, tolerance_mm: float) -> Path:
             t4 = clip(np.einsum("ij,ij->i", q, m4) / mm4, 0.0, 1.0)
             dev = np.maximum(dev, np.linalg.norm(q - t4[:, None] * m4, axis=1))
         ext[1:n - 1] = ok[2:n] & (dev <= tol[1:n - 1])
-    keep = np.ones(n + 1, bool)        # vertices that stay
-    cand = np.flatnonzero(ok3).tolist()
-    ext_l = ext.tolist()
-    i, done = 0, 0                     # done: vertices below it are settled
-    while i < len(cand):
-        k = cand[i]
+    return ext
+
+
+def _chains(pts: np.ndarray, ok: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """The vertices that stay (``keep``, n + 1) after canon's greedy chaining: a chain
+    grows while every vertex it swallows is within tol of its chord (at most MAX_CHAIN)."""
+    n = len(pts) - 1
+    idx = np.where(ok, n + 1, np.arange(n + 1))
+    next_bad = np.minimum.accumulate(idx[::-1])[::-1]   # first vertex >= j no chain passes
+    ext_l = _four_point(pts, ok, tol).tolist()
+    keep = np.ones(n + 1, bool)
+    cand = np.flatnonzero(_three_point(pts, ok, tol)).tolist()
+    done = 0                           # vertices below it are settled
+    for k in cand:
         if k <= done:                  # P[k-1] was merged away or ends the last chain
-            i += 1
             continue
         if not ext_l[k]:               # the common case: a chain of two segments
             keep[k] = False
             done = k + 1
-            i += 1
             continue
         s = k - 1                      # chain start P[s]; P[k] linked to P[k + 1] (3-point test)
         # linking P[e] needs vertex e - 1 passable; chain size <= 100 before a link
@@ -122,9 +141,12 @@ def merge(path: Path, tolerance_mm: float) -> Path:
             w *= 4
         keep[k:chain_end] = False
         done = chain_end               # flushed at P[chain_end]: the next chain starts there
-        i += 1
-    if keep.all():
-        return path
+    return keep
+
+
+def _merged(path: Path, keep: np.ndarray) -> Path:
+    """``path`` with the segments between kept vertices joined into single lines."""
+    n = len(path)
     starts = np.flatnonzero(keep[:-1])
     ends = np.concatenate([starts[1:] - 1, [n - 1]])
     merged = ends > starts
