@@ -70,6 +70,12 @@ class kernel:
         self._compiled: Callable | None = None
         self.__doc__ = fn.__doc__
 
+    def get_if_loaded(self) -> Callable | None:
+        """:meth:`get` only when numba is already imported (by a regeneration): for kernels
+        also on paths a pass-through post runs (the motion model), which must not pay
+        numba's import for them."""
+        return self.get() if _state["numba"] else None
+
     def get(self) -> Callable | None:
         if not enabled():
             return None

@@ -238,3 +238,21 @@ def test_phase_jerk_extra_identical_on_both_paths(jerk):
         with jit.use(on):
             got.append(phase_jerk_extra_s(vp, dv_a, dv_d, tc, accel, j))
     assert np.array_equal(got[0], got[1]) and (jerk == "inf" or got[0].sum() > 0)
+
+
+def test_a_pass_through_post_does_not_import_numba(tmp_path):
+    """The motion model's compiled phase cost is used only once a regeneration imported
+    numba: a --points original post (budget bound and prediction included) never pays
+    for the import (it tripled the bear's 0.26 s post)."""
+    import subprocess
+    import sys
+
+    src = tmp_path / "in.nc"
+    src.write_text("G21 G90 G17\nG0 X0 Y0 Z1\nG1 Z0 F1000\n" +
+                   "".join(f"G1 X{i} Y{(i % 2) * 0.5}\n" for i in range(1, 40)) + "M30\n")
+    code = ("import sys; from postproc.cli import main; "
+            f"rc = main([{str(src)!r}, '--dialect', 'fanuc', '--points', 'original', "
+            f"'-o', {str(tmp_path / 'out.nc')!r}, '--force']); "
+            "print('NUMBA' if 'numba' in sys.modules else 'CLEAN', rc)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.split()[-2:] == ["CLEAN", "0"], out.stdout + out.stderr

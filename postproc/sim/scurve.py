@@ -281,7 +281,7 @@ def phase_jerk_extra_s(vp, dv_a, dv_d, tc, accel, jerk) -> np.ndarray:
     n = vp.shape[0]
     if n == 0:
         return np.zeros(0)
-    k = _PHASE_EXTRA.get()
+    k = _PHASE_EXTRA.get_if_loaded()      # a pass-through post does not import numba
     acc = np.broadcast_to(np.asarray(accel, dtype=float), (n,))
     jrk = np.broadcast_to(np.asarray(jerk, dtype=float), (n,))
     if k is not None and (acc > 0).all() and (jrk > 0).all():       # no 0 / 0 to mimic
