@@ -45,3 +45,15 @@ def test_an_empty_registry_says_how_to_fill_it():
 
     with pytest.raises(ValueError, match="pip install -e"):
         check(declared(S)["model"], "arc")
+
+
+def test_an_unknown_machine_is_a_usage_error(tmp_path, capsys):
+    """``--machine nosuch`` said ``<input>:0:0: RP603`` and exit 1, a pseudo-location for a
+    command-line mistake; it is a usage error (exit 2) naming the built-ins, as an unknown
+    dialect is."""
+    src = tmp_path / "a.nc"
+    src.write_text("G0 X0\nG1 X1 F100\nM2\n")
+    rc = main([str(src), "--machine", "linuxcnc-2.8", "-o", str(tmp_path / "o.nc")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "unknown machine profile" in err and "linuxcnc-2.9" in err, err
+    assert not (tmp_path / "o.nc").exists()

@@ -131,6 +131,15 @@ def check_usage(args: argparse.Namespace, batch: bool) -> str | None:
             check_capture(dialect, args.capture)
         except ReposError as err:
             return f"{err.message}" + (f"\n  hint: {err.hint}" if err.hint else "")
+    if getattr(args, "machine", None):
+        from ..sim.profiles import load_profile
+
+        try:
+            load_profile(args.machine, ())
+        except ReposError as err:
+            if err.code != Code.UNKNOWN_MACHINE_PROFILE:
+                raise                      # a profile file's own errors are located (exit 1)
+            return f"{err.message}" + (f" ({err.hint})" if err.hint else "")
     if getattr(args, "report", None) and not batch:
         return ("--report is a batch summary (several inputs, a folder, or -o OUTDIR/); "
                 f"for one file: repost {args.inputs[0]} -o OUTDIR/ --report REPORT.json")
