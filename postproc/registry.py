@@ -97,6 +97,18 @@ class Registry:
         self.classes[name] = cls
         return cls
 
+    def get(self, name: str, *, broken_code: int, unknown=None, file: str = "<input>") -> type:
+        """The class registered as ``name``: an unknown name raises ``unknown(error)`` (the
+        caller's wording; default the registry's own RP error), a broken plugin
+        ``broken_code`` with the problem naming its package."""
+        try:
+            cls = self.load(name)
+        except ReposError as exc:
+            raise (exc if unknown is None else unknown(exc)) from None
+        if cls is None:
+            raise ReposError(broken_code, self.problems[name], file=file)
+        return cls
+
     def load_all(self) -> dict[str, type]:
         """Every plugin that loads (warnings for the others)."""
         out = {}

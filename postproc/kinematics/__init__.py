@@ -48,14 +48,9 @@ def family_for(settings: KinematicsProfile, *, source: str = "<machine profile>"
     ``source`` names the profile in an error (RP612 unknown family, RP613 broken plugin)."""
     if not settings.has_rotary:
         return None
-    reg = registry()
-    try:
-        cls = reg.load(settings.type)
-    except ReposError as exc:
-        raise ReposError(exc.code, f"kinematics.type: {exc.message}", file=source,
-                         hint=exc.hint) from None
-    if cls is None:
-        raise ReposError(Code.KINEMATICS_PLUGIN_ERROR, reg.problems[settings.type], file=source)
+    cls = registry().get(settings.type, broken_code=Code.KINEMATICS_PLUGIN_ERROR, file=source,
+                         unknown=lambda exc: ReposError(exc.code, f"kinematics.type: {exc.message}",
+                                                        file=source, hint=exc.hint))
     return cls(settings)
 
 

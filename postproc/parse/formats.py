@@ -134,15 +134,8 @@ def get_format(name: str) -> InputFormat:
     """The format registered as ``name`` (RP100 unknown, RP615 broken plugin)."""
     from ..errors import ReposError
 
-    reg = registry()
-    try:
-        cls = reg.load(name)
-    except ReposError as exc:
-        raise ReposError(Code.NOT_A_PROGRAM, f"unknown input format {name!r}",
-                         hint=exc.hint) from None
-    if cls is None:
-        raise ReposError(Code.FORMAT_PLUGIN_ERROR, reg.problems[name])
-    return cls()
+    return registry().get(name, broken_code=Code.FORMAT_PLUGIN_ERROR, unknown=lambda exc: ReposError(
+        Code.NOT_A_PROGRAM, f"unknown input format {name!r}", hint=exc.hint))()
 
 
 def format_names() -> list[str]:

@@ -59,14 +59,9 @@ def model_names() -> tuple[str, ...]:
 def get_model(name: str) -> CornerModel:
     """The model registered as ``name`` (RP602 unknown, RP616 a plugin that fails to load)."""
     reg = registry()
-    try:
-        cls = reg.load(name)
-    except ReposError as exc:
-        raise ReposError(exc.code, f"transition: expected one of {', '.join(reg.names())}",
-                         hint=f"unknown corner model {name!r}") from None
-    if cls is None:
-        raise ReposError(Code.CORNER_MODEL_PLUGIN_ERROR, reg.problems[name])
-    return cls()
+    return reg.get(name, broken_code=Code.CORNER_MODEL_PLUGIN_ERROR, unknown=lambda exc: ReposError(
+        exc.code, f"transition: expected one of {', '.join(reg.names())}",
+        hint=f"unknown corner model {name!r}"))()
 
 
 def model_for(profile: "MachineProfile") -> CornerModel:
